@@ -350,7 +350,10 @@ def threading_info() -> dict[str, Any]:
 class CompileRecord:
     """The kernel compilations seen by :func:`record_compilations`: one entry
     per function and signature, ``(name, signature, inclusive s, exclusive s)``
-    (exclusive: without the callees compiled inside it)."""
+    (exclusive: without the callees compiled inside it). The seconds are CPU
+    seconds of the compiling thread (``time.thread_time``: numba compiles in
+    the calling thread), so that on a shared machine they are what the
+    compilation costs, not how long it waited for a core."""
 
     def __init__(self) -> None:
         self.entries: list[tuple[str, str, float, float]] = []
@@ -359,13 +362,13 @@ class CompileRecord:
     def on_start(self, event: Any) -> None:
         import time  # noqa: PLC0415 - only when recording
 
-        self._stack.append([time.perf_counter(), 0.0])
+        self._stack.append([time.thread_time(), 0.0])
 
     def on_end(self, event: Any) -> None:
         import time  # noqa: PLC0415 - only when recording
 
         start, nested = self._stack.pop()
-        total = time.perf_counter() - start
+        total = time.thread_time() - start
         if self._stack:
             self._stack[-1][1] += total
         data = event.data or {}
@@ -378,7 +381,7 @@ class CompileRecord:
 
 def record_compilations() -> Any:
     """A context manager yielding a :class:`CompileRecord` of every numba
-    compilation (not cache load) inside it, with its wall time in seconds."""
+    compilation (not cache load) inside it, with its CPU time in seconds."""
     import contextlib  # noqa: PLC0415 - only when recording
 
     from numba.core import event  # noqa: PLC0415 - only when recording

@@ -5,9 +5,9 @@ kernel of :mod:`stewart_l1.workspace.classify`, which is THE code deciding
 "inside the workspace" for a batch of poses: grid samples, rays and scenario
 paths alike).
 
-Per pose (:func:`classify_pose`), with ``J_p`` and the leg lengths from the
-one compiled kinematics of :func:`~.virtual_work.vw_dynamics` (at zero
-twist), the criteria of
+Per pose (:func:`classify_pose`), with ``J_p`` and the leg lengths from
+:func:`pose_jacobian` (the kinematic half of
+:func:`~.virtual_work.vw_dynamics`, on the same helpers), the criteria of
 :meth:`stewart_l1.model.kinematics.Kinematics.check_workspace` (written once,
 in :mod:`.limits`), each a bit of the returned flags (bit order = the order
 in which ``check_workspace`` tests them, so the lowest set bit is the limit
@@ -60,7 +60,8 @@ from numba import prange
 from ._jit import kernel, variant
 from .limits import BELOW_BASE, CONDITION, JOINT, KINEMATIC, STROKE, above_base, leg_limit_flags
 from .linalg import det6, lu6, lu6_solve_into, singular_values6
-from .rotation import trig
+from .legs import jacobian_row, leg_geometry
+from .rotation import rotation_entries, trig
 from .virtual_work import OK, vw_dynamics
 
 __all__ = [
@@ -70,10 +71,13 @@ __all__ = [
     "JOINT",
     "KINEMATIC",
     "STROKE",
+    "capability_batch",
+    "capability_batch_parallel",
     "capability_pose",
     "classify_batch",
     "classify_batch_parallel",
     "classify_pose",
+    "pose_jacobian",
 ]
 
 #: Capability bit: the legs cannot hold gravity within their force limits.
@@ -81,19 +85,44 @@ HOLD = 16
 
 
 @kernel
-def classify_pose(pose, cs, pc, M, Cxd, G, J_p, lengths, R, rows, U, sv, zero):
+def pose_jacobian(pose, cs, pc, J_p, lengths):
+    """The actuator Jacobian ``J_p`` (6, 6) (rows ``[s_i, b_i x s_i]``) and the
+    leg lengths (6) [m] at ``pose`` [m, rad] into the outputs: the kinematic
+    half of :func:`~.virtual_work.vw_dynamics` (the same helpers of
+    :mod:`.legs`, so the same numbers), without its dynamics, which the
+    classification does not need (their compilation is most of a first path
+    check's). ``cs``: the pose's cosines and sines (:func:`~.rotation.trig`);
+    ``pc``: a CONSTANTS record. False for a non-finite pose or a zero-length
+    leg (then the outputs are partly written)."""
+    for i in range(6):
+        if not math.isfinite(pose[i]):
+            return False
+    Rt = rotation_entries(cs)
+    p = (pose[0], pose[1], pose[2])
+    for leg in range(6):
+        lg = leg_geometry(Rt, p, pc, leg)
+        if not lg.ok:
+            return False
+        s = lg.s
+        J_p[leg, 0], J_p[leg, 1], J_p[leg, 2] = s
+        J_p[leg, 3], J_p[leg, 4], J_p[leg, 5] = jacobian_row(lg.b, s)
+        lengths[leg] = lg.l
+    return True
+
+
+@kernel
+def classify_pose(pose, cs, pc, J_p, lengths, U, sv):
     """Workspace flags of one ``pose`` [m, rad] and its measures.
 
     ``cs``: the pose's cosines and sines (:func:`~.rotation.trig`); ``pc``: a
-    CONSTANTS record; ``M`` .. ``rows``: the outputs and scratch of
-    :func:`~.virtual_work.vw_dynamics` (``J_p`` and ``lengths`` hold the
-    pose's on return); ``U`` (6, 6), ``sv`` (6): scratch; ``zero``: a zero
-    twist (6). Returns ``(flags, cond_2(J_p), sigma_min(J_n), det(J_p),
-    largest joint deflection [rad], its leg 0..5)``; a degenerate pose (a
-    zero-length leg) is singular: CONDITION, cond inf, sigma 0, det 0.
+    CONSTANTS record; ``J_p`` (6, 6) and ``lengths`` (6) hold the pose's on
+    return (:func:`pose_jacobian`); ``U`` (6, 6), ``sv`` (6): scratch. Returns
+    ``(flags, cond_2(J_p), sigma_min(J_n), det(J_p), largest joint deflection
+    [rad], its leg 0..5)``; a degenerate pose (a zero-length leg) is
+    singular: CONDITION, cond inf, sigma 0, det 0.
     """
     flags = 0 if above_base(pose[2], pc) else BELOW_BASE
-    if vw_dynamics(pose, zero, cs, pc, M, Cxd, G, J_p, lengths, R, rows) != OK:
+    if not pose_jacobian(pose, cs, pc, J_p, lengths):
         return flags | CONDITION, math.inf, 0.0, 0.0, 0.0, 0
     leg_flags, cos_min, worst = leg_limit_flags(lengths, J_p, pc)
     flags |= leg_flags
@@ -178,18 +207,38 @@ def capability_pose(J_p, M, G, tau_lo, tau_hi, envelope, tau_hold, a_pos, a_neg)
     return True, scale
 
 
-def _classify(poses, geo, dyn, capability, tau_lo, tau_hi, envelope, flags, measures, lengths, tau_hold, accel):
+def _classify(poses, geo, flags, measures, lengths):
     """:func:`classify_pose` at every row of ``poses`` (N, 6) into ``flags``
     (N) (uint8), ``measures`` (N, 5) (cond, sigma_min(J_n), det, deflection, its leg)
-    and ``lengths`` (N, 6); with ``capability``, :func:`capability_pose` at
-    every inside pose into ``tau_hold`` (N, 6), ``accel`` (N, 13) (``+e_k``
-    maxima, ``-e_k`` maxima, envelope scale), zeros elsewhere, and the HOLD bit
-    into ``flags``. ``geo``, ``dyn``: CONSTANTS records (module docstring)."""
+    and ``lengths`` (N, 6). ``geo``: a CONSTANTS record (module docstring)."""
     n = poses.shape[0]
     n_chunks = min(n, 64)
     for chunk in prange(n_chunks):
         pc = geo[0]  # (read inside the parallel loop: numba cannot pass a record into it)
-        pd = dyn[0]
+        cs = np.empty(6)
+        J_p = np.empty((6, 6))
+        U = np.empty((6, 6))
+        sv = np.empty(6)
+        for k in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+            pose = poses[k]
+            trig(pose, cs)
+            f, cond, sigma, det, tilt, worst = classify_pose(pose, cs, pc, J_p, lengths[k], U, sv)
+            measures[k, 0], measures[k, 1], measures[k, 2], measures[k, 3] = cond, sigma, det, tilt
+            measures[k, 4] = worst
+            flags[k] = f
+
+
+def _capability(poses, dyn, tau_lo, tau_hi, envelope, flags, tau_hold, accel):
+    """:func:`capability_pose` at every row of ``poses`` (N, 6) whose ``flags``
+    (N) (of :func:`_classify`) are 0, into ``tau_hold`` (N, 6) and ``accel``
+    (N, 13) (``+e_k`` maxima, ``-e_k`` maxima, envelope scale), zeros
+    elsewhere, and the HOLD bit into ``flags``. ``dyn``: a CONSTANTS record
+    with the capability's leg model (module docstring). A kernel of its own:
+    the path check, which asks no capability, does not compile the dynamics."""
+    n = poses.shape[0]
+    n_chunks = min(n, 64)
+    for chunk in prange(n_chunks):
+        pd = dyn[0]  # (read inside the parallel loop: numba cannot pass a record into it)
         cs = np.empty(6)
         zero = np.zeros(6)
         M = np.empty((6, 6))
@@ -198,36 +247,31 @@ def _classify(poses, geo, dyn, capability, tau_lo, tau_hi, envelope, flags, meas
         G = np.empty(6)
         R = np.empty((3, 3))
         rows = np.empty((2, 6))
-        U = np.empty((6, 6))
-        sv = np.empty(6)
         scratch_lengths = np.empty(6)
         for k in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+            for i in range(13):
+                accel[k, i] = 0.0
+            for i in range(6):
+                tau_hold[k, i] = 0.0
+            if flags[k] != 0:
+                continue
             pose = poses[k]
             trig(pose, cs)
-            f, cond, sigma, det, tilt, worst = classify_pose(
-                pose, cs, pc, M, Cxd, G, J_p, lengths[k], R, rows, U, sv, zero
-            )
-            measures[k, 0], measures[k, 1], measures[k, 2], measures[k, 3] = cond, sigma, det, tilt
-            measures[k, 4] = worst
-            if capability:
-                for i in range(13):
-                    accel[k, i] = 0.0
-                for i in range(6):
-                    tau_hold[k, i] = 0.0
-                if f == 0:
-                    status = vw_dynamics(pose, zero, cs, pd, M, Cxd, G, J_p, scratch_lengths, R, rows)
-                    if status == OK:
-                        ok, scale = capability_pose(
-                            J_p, M, G, tau_lo, tau_hi, envelope, tau_hold[k], accel[k, :6], accel[k, 6:12]
-                        )
-                        accel[k, 12] = scale
-                        if not ok:
-                            f |= HOLD
-                    else:
-                        f |= HOLD
-            flags[k] = f
+            status = vw_dynamics(pose, zero, cs, pd, M, Cxd, G, J_p, scratch_lengths, R, rows)
+            if status == OK:
+                ok, scale = capability_pose(
+                    J_p, M, G, tau_lo, tau_hi, envelope, tau_hold[k], accel[k, :6], accel[k, 6:12]
+                )
+                accel[k, 12] = scale
+                if not ok:
+                    flags[k] |= HOLD
+            else:
+                flags[k] |= HOLD
 
 
-#: The batch on one core, and on all cores: one implementation, two compiled variants.
+#: The batches on one core, and on all cores: one implementation each, two
+#: compiled variants (the parallel ones are compiled only by large batches).
 classify_batch = kernel(_classify)
 classify_batch_parallel = kernel(variant(_classify, "_parallel"), parallel=True)
+capability_batch = kernel(_capability)
+capability_batch_parallel = kernel(variant(_capability, "_parallel"), parallel=True)

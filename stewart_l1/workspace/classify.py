@@ -203,9 +203,12 @@ def classify_poses(
     if parallel is None:
         parallel = n >= PARALLEL_MIN_BATCH
     run = kw.classify_batch_parallel if parallel else kw.classify_batch
+    run_capability = kw.capability_batch_parallel if parallel else kw.capability_batch
     for a in range(0, n, CHUNK):
         b = min(n, a + CHUNK)
-        run(X[a:b], geo, dyn, want, lo, hi, env, flags[a:b], measures[a:b], lengths[a:b], tau_hold[a:b], accel[a:b])
+        run(X[a:b], geo, flags[a:b], measures[a:b], lengths[a:b])
+        if want:  # (a kernel of its own: a check without capability compiles no dynamics)
+            run_capability(X[a:b], dyn, lo, hi, env, flags[a:b], tau_hold[a:b], accel[a:b])
     cap = None
     if want:
         scale = accel[:, 12] if env.any() else None
