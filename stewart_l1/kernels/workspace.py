@@ -58,9 +58,9 @@ import numpy as np
 from numba import prange
 
 from ._jit import kernel, variant
+from .legs import jacobian_row, leg_geometry
 from .limits import BELOW_BASE, CONDITION, JOINT, KINEMATIC, STROKE, above_base, leg_limit_flags
 from .linalg import det6, lu6, lu6_solve_into, singular_values6
-from .legs import jacobian_row, leg_geometry
 from .rotation import rotation_entries, trig
 from .virtual_work import OK, vw_dynamics
 
