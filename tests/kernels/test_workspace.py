@@ -1,11 +1,15 @@
-"""The compiled capability kernel on a hand-solvable case."""
+"""The compiled capability kernel on a hand-solvable case; the classification's kinematics against the dynamics kernel's."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from stewart_l1.kernels.workspace import capability_pose
+import stewart_l1
+from stewart_l1.dynamics.virtual_work import kernel_constants
+from stewart_l1.kernels.rotation import trig
+from stewart_l1.kernels.virtual_work import OK, vw_dynamics
+from stewart_l1.kernels.workspace import capability_pose, pose_jacobian
 
 
 def test_capability_closed_form():
@@ -34,3 +38,27 @@ def test_capability_closed_form():
     assert not ok and scale == 0.0 and np.all(up == 0) and tau[0] == 200.0
     ok, _ = capability_pose(np.zeros((6, 6)), np.diag(m), G, lo, hi, np.zeros(6), tau, up, down)
     assert not ok and np.all(tau == 0)
+
+
+def test_pose_jacobian_is_the_kinematic_half_of_vw_dynamics():
+    """``pose_jacobian`` (the path check's kinematics) gives the ``J_p`` and leg
+    lengths of ``vw_dynamics`` at random poses near home (the same helpers:
+    equal to rounding; 1e-13 covers a different operation order on another
+    CPU), and False for a non-finite pose."""
+    params = stewart_l1.load_params()
+    pc = kernel_constants(params, "tsai")[0]
+    rng = np.random.default_rng(7)
+    cs, J, lengths = np.empty(6), np.empty((6, 6)), np.empty(6)
+    M, J_ref, lengths_ref = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
+    Cxd, G, R, rows = np.empty(6), np.empty(6), np.empty((3, 3)), np.empty((2, 6))
+    for _ in range(20):
+        pose = params.home_pose + rng.uniform(-1, 1, 6) * np.array([0.1, 0.1, 0.1, 0.3, 0.3, 0.3])
+        trig(pose, cs)
+        assert pose_jacobian(pose, cs, pc, J, lengths)
+        assert vw_dynamics(pose, np.zeros(6), cs, pc, M, Cxd, G, J_ref, lengths_ref, R, rows) == OK
+        np.testing.assert_allclose(J, J_ref, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(lengths, lengths_ref, rtol=0, atol=1e-13)
+    bad = params.home_pose.copy()
+    bad[3] = np.nan
+    trig(bad, cs)
+    assert not pose_jacobian(bad, cs, pc, J, lengths)

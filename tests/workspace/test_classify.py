@@ -3,7 +3,11 @@ check_path (same decisions, same limiting constraint, same failures)."""
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -184,3 +188,32 @@ def test_pose_failure_matches_check_workspace(platform):
         official = _official(kin, np.array(pose, dtype=float))
         got = pose_failure(platform.params, pose)
         assert got == (None if official is None else f"{official[0]}: {official[1]}")
+
+
+_NO_DYNAMICS = """
+import numpy as np
+import stewart_l1
+from stewart_l1.kernels import _jit
+from stewart_l1.workspace.classify import classify_path
+params = stewart_l1.load_params()
+t = np.linspace(0.0, 1.0, 5)
+with _jit.record_compilations() as record:
+    classify_path(params, t, np.tile(params.home_pose, (5, 1)))
+print(len(record.entries))
+print(",".join(e[0] for e in record.entries))
+"""
+
+
+def test_the_path_check_compiles_no_dynamics(tmp_path):
+    """A path check (no capability) on an empty kernel cache compiles the
+    classification, not the dynamics (``vw_dynamics``) nor the capability:
+    they were most of a first ``simulate``'s path check (docs/performance.md)."""
+    root = Path(__file__).resolve().parents[2]
+    env = {k: v for k, v in os.environ.items() if k not in ("STEWART_L1_CACHE_DIR", "NUMBA_CACHE_DIR")}
+    env.update(PYTHONPATH=str(root), STEWART_L1_CACHE_DIR=str(tmp_path / "cache"))
+    proc = subprocess.run(
+        [sys.executable, "-c", _NO_DYNAMICS], env=env, capture_output=True, text=True, timeout=600, check=True
+    )
+    count, names = proc.stdout.split("\n")[:2]
+    assert int(count) > 0 and "classify_pose" in names  # (the recorder saw the compilation)
+    assert "vw_dynamics" not in names and "capability" not in names
