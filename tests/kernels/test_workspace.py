@@ -1,4 +1,5 @@
-"""The compiled capability kernel on a hand-solvable case; the classification's kinematics against the dynamics kernel's."""
+"""The compiled capability kernel on a hand-solvable case; the classification's
+kinematics against the dynamics kernel's."""
 
 from __future__ import annotations
 
