@@ -30,6 +30,8 @@ stays exact as ``a -> 0``, the pure integrator).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import scipy.special
 from numpy.typing import ArrayLike, NDArray
@@ -74,6 +76,7 @@ class L1ControlLaw:
         self.k = positive_per_axis(k, 6, "k")
         self.dt = positive(dt, "dt")
         self._u = np.zeros(6)
+        self._on_detach: Callable[[], None] | None = None
         self.reset(u0)
 
     @property
@@ -84,12 +87,20 @@ class L1ControlLaw:
     def reset(self, u0: ArrayLike | None = None) -> None:
         """Set the filter state to ``u0`` (6) [N, N m], or zeros."""
         self._u = np.zeros(6) if u0 is None else as_array(u0, (6,), "u0")
+        self._detach()
 
-    def attach(self, view: NDArray[np.float64]) -> None:
+    def attach(self, view: NDArray[np.float64], on_detach: Callable[[], None] | None = None) -> None:
         """Keep the filter state in ``view`` (6) (e.g. a view of a buffer a
-        compiled step updates in place); :meth:`reset` and :meth:`step` detach."""
+        compiled step updates in place); :meth:`reset` and :meth:`step` detach,
+        then call ``on_detach`` once (see :meth:`.predictor.L1Estimator.attach`)."""
         view[...] = self._u
         self._u = view
+        self._on_detach = on_detach
+
+    def _detach(self) -> None:
+        hook, self._on_detach = self._on_detach, None
+        if hook is not None:
+            hook()
 
     def attached_to(self, view: NDArray[np.float64]) -> bool:
         """Whether the filter state lives in ``view`` (see :meth:`attach`)."""
@@ -108,5 +119,7 @@ class L1ControlLaw:
         omega_hat = as_array(omega_hat, (6,), "omega_hat")
         rest = as_array(rest, (6,), "rest")
         z = -self.k * omega_hat * self.dt
-        self._u = np.exp(z) * self._u - self.k * self.dt * scipy.special.exprel(z) * rest
+        # (e^z as 1 + expm1(z), as the compiled step forms it from the one expm1 it needs)
+        self._u = (1.0 + np.expm1(z)) * self._u - self.k * self.dt * scipy.special.exprel(z) * rest
+        self._detach()
         return self._u.copy()

@@ -147,6 +147,7 @@ class L1AdaptiveController(Controller):
             self._u0 = as_array(u0, (6,), "u0")
         self.law = L1ControlLaw(k, self.dt)
         self._k_g = np.array(self.reference.k_g)
+        self._t_tol = 1e-6 * self.dt  # (the fast path's period test: stricter than check_sample_time's)
         self.reset()
 
     # -- configuration (read-only views) --------------------------------------
@@ -176,6 +177,7 @@ class L1AdaptiveController(Controller):
     def reset_state(self) -> None:
         """Back to the initial estimates; the next :meth:`step` re-initialises the
         predictor (``xhat = x``) and the filter state (per ``u0``)."""
+        self._fast = False  # (the fast path of step() is closed until a checked step opens it)
         self.estimator.reset()
         self.law.reset(None)
         self._eta = np.zeros(6)
@@ -222,8 +224,8 @@ class L1AdaptiveController(Controller):
     def _bind_state(self) -> None:
         """Keep the estimates, predictor, error, filter state and ``eta`` in the
         kernel's state buffer (the parts' accessors then read it)."""
-        self.estimator.attach(self._views)
-        self.law.attach(self._u_view)
+        self.estimator.attach(self._views, self._parts_detached)
+        self.law.attach(self._u_view, self._parts_detached)
         eta = self._state[L1_ETA : L1_ETA + 6]
         eta[...] = self._eta
         self._eta = eta
@@ -311,6 +313,32 @@ class L1AdaptiveController(Controller):
         self.law.step(omega, theta_x + sigma - self._k_g @ r)
         return u
 
+    def _parts_detached(self) -> None:
+        """The estimator or the filter left the kernel's buffer (stepped or reset
+        on its own): the next :meth:`step` takes the checked path, which binds them again."""
+        self._fast = False
+
+    def step(self, t: float, x: ArrayLike, r: ArrayLike) -> NDArray[np.float64]:
+        """One controller period (:meth:`.Controller.step`: same arguments, result and errors).
+
+        The compiled hot path: when ``t`` is a float one period after the last
+        step and the estimator and the filter are in the kernel's buffer (both
+        known from the last checked step: nothing is tested per call but ``t``),
+        the kernel is called at once on ``x`` and ``r`` as given; it checks their
+        sizes and values and changes nothing when they are wrong, and refuses
+        (``TypeError``) another dtype or layout. Any other case, and any
+        refusal, takes the checked path of :meth:`.Controller.step`, which
+        converts the inputs or raises the error."""
+        if self._fast and t.__class__ is float and abs(t - (self._t + self.dt)) <= self._t_tol:
+            u = np.empty(6)
+            try:
+                if l1_step_kernel(x, r, self._state, self._const, u):
+                    self._t = t
+                    return u
+            except TypeError:
+                pass
+        return super().step(t, x, r)
+
     def _control_compiled(self, t: float, x: ArrayLike, r: ArrayLike, first: bool) -> NDArray[np.float64]:
         """:meth:`control` (and :meth:`start`) by the compiled kernel (same arithmetic, same order)."""
         est, law = self.estimator, self.law
@@ -330,4 +358,5 @@ class L1AdaptiveController(Controller):
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
+        self._fast = True  # (bound and started: the next step may take the fast path)
         return u

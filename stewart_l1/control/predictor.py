@@ -62,7 +62,7 @@ control ``u_n`` held, as the plant holds it):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -211,6 +211,7 @@ class L1Estimator:
         self._aug[:12, 12:] = reference.b * self.dt
         self._Am_dt = reference.A_m * self.dt
         self._b_dt = reference.b * self.dt
+        self._on_detach: Callable[[], None] | None = None
         self.reset()
 
     def reset(self, x0: ArrayLike | None = None) -> None:
@@ -221,24 +222,36 @@ class L1Estimator:
         self._sigma = self.initial.sigma.copy()
         self._x_hat = np.full(12, np.nan) if x0 is None else as_array(x0, (12,), "x0")
         self._e = np.zeros(12)
+        self._detach()
 
     def start(self, x0: ArrayLike) -> None:
         """Set the predictor state to the first measurement ``x0`` (12) (copied)."""
         self._x_hat = as_array(x0, (12,), "x0")
+        self._detach()
 
     # -- storage shared with a compiled step --------------------------------
     _STATE = ("x_hat", "omega", "theta", "sigma", "e")
 
-    def attach(self, views: Mapping[str, NDArray[np.float64]]) -> None:
+    def attach(
+        self, views: Mapping[str, NDArray[np.float64]], on_detach: Callable[[], None] | None = None
+    ) -> None:
         """Keep the state in ``views`` (keys ``x_hat``, ``omega``, ``theta``,
         ``sigma``, ``e``; arrays of the right shapes, e.g. views of one
         buffer that a compiled step updates in place): the current values are
         copied in, and the accessors read them from there. :meth:`reset`,
-        :meth:`start` and :meth:`advance` detach (they replace the arrays)."""
+        :meth:`start` and :meth:`advance` detach (they replace the arrays) and
+        then call ``on_detach`` once (the owner of the buffer learns that the
+        state left it without testing :meth:`attached_to` at every step)."""
         for name in self._STATE:
             view = views[name]
             view[...] = getattr(self, f"_{name}")
             setattr(self, f"_{name}", view)
+        self._on_detach = on_detach
+
+    def _detach(self) -> None:
+        hook, self._on_detach = self._on_detach, None
+        if hook is not None:
+            hook()
 
     def attached_to(self, views: Mapping[str, NDArray[np.float64]]) -> bool:
         """Whether the state lives in ``views`` (see :meth:`attach`)."""
@@ -252,7 +265,16 @@ class L1Estimator:
 
     def kernel_constants(self) -> NDArray[np.float64]:
         """``[A_m dt, b dt, b^T P]`` flattened: the predictor and adaptive-law
-        constants of the compiled step (:func:`stewart_l1.kernels.controllers.l1_step_kernel`)."""
+        constants of the compiled step (:func:`stewart_l1.kernels.controllers.l1_step_kernel`).
+
+        Raises:
+            ControllerError: ``A_m`` or ``b`` without the reference model's block
+                structure (top rows ``[0, D]`` with ``D`` diagonal, ``[0]``),
+                which the kernel relies on.
+        """
+        top = self._Am_dt[:6]
+        if np.any(top[:, :6]) or np.any(top[:, 6:] - np.diag(np.diag(top[:, 6:]))) or np.any(self._b_dt[:6]):
+            raise ControllerError("internal: A_m and b lack the reference model's block structure")
         return np.concatenate([self._Am_dt.ravel(), self._b_dt.ravel(), self._bTP.ravel()])
 
     def current(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -327,4 +349,6 @@ class L1Estimator:
         self._theta = projected_euler_step(self._theta, np.outer(s, x), g["theta"][:, None], self.dt, b.theta)
         self._sigma = projected_euler_step(self._sigma, s, g["sigma"], self.dt, b.sigma)
         self._e = e
+        if self._on_detach is not None:
+            self._detach()
         return e

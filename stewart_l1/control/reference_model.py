@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..exceptions import ControllerError, ShapeError
 from ._validate import as_array, as_square, invertible, positive, positive_per_axis
 
-__all__ = ["ReferenceModel", "ZOHModel", "expm_action", "lyapunov_p", "zoh_discretize"]
+__all__ = ["TAYLOR_TOL", "ReferenceModel", "ZOHModel", "expm_action", "lyapunov_p", "taylor_degree", "zoh_discretize"]
 
 
 @dataclass(frozen=True)
@@ -86,14 +86,29 @@ def zoh_discretize(A: ArrayLike, B: ArrayLike, dt: float) -> ZOHModel:
     return ZOHModel(Phi=E[:n, :n].copy(), Gamma=E[:n, n:].copy(), dt=dt)
 
 
-def _taylor_terms(norm: float, tol: float = 1e-17) -> int:
-    """Smallest ``K`` with ``norm^(K+1) / (K+1)! <= tol`` (the truncation bound)."""
-    term, k = 1.0, 0
-    while k < 60:
+#: Bound on the Taylor remainder of one :func:`expm_action` sub-step, relative
+#: to the vector (``||R_K w|| <= TAYLOR_TOL ||w||`` up to a factor <= 4/3, see
+#: :func:`taylor_degree`); the compiled predictor uses the same
+#: (:data:`stewart_l1.kernels.controllers.TAYLOR_TOL`).
+TAYLOR_TOL = 1e-17
+
+
+def taylor_degree(norm: float, tol: float = TAYLOR_TOL) -> int:
+    """Smallest degree ``K >= 0`` whose truncation bound ``norm^(K+1) / (K+1)!``
+    is ``<= tol`` (at most 60).
+
+    The remainder of the degree-``K`` Taylor series of ``expm(M) w`` is
+    ``sum_{j>K} M^j w / j!``, of norm at most ``norm^(K+1)/(K+1)! ||w|| / (1 -
+    norm/(K+2))`` (``norm = ||M||_1``), i.e. at most ``4/3 tol ||w||`` for the
+    sub-steps of :func:`expm_action` (``norm <= 0.5``). With ``tol = 1e-17``
+    that is below a tenth of the unit round-off (``2^-53 = 1.1e-16``), which
+    the Horner sums themselves commit: the truncation is invisible next to the
+    rounding. (The paper's design: ``||M||_1 ~ 0.003``, ``K = 5``.)
+    """
+    term, k = norm, 0
+    while term > tol and k < 60:
         k += 1
-        term *= norm / k
-        if term <= tol:
-            return k
+        term *= norm / (k + 1)
     return k
 
 
@@ -102,11 +117,11 @@ def expm_action(M: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.fl
     products only, Horner form).
 
     ``M`` is split into ``s = ceil(||M||_1 / 0.5)`` equal sub-steps; each
-    sub-step sums the series to the degree ``K`` whose a-priori truncation
-    bound ``||M/s||_1^(K+1) / (K+1)!`` is below 1e-17 (round-off accuracy).
-    Meant for the small, well-scaled matrices stepped every controller period
-    (``||A dt||_1`` of order 0.1: ``K = 12``), where it is much cheaper than
-    :func:`scipy.linalg.expm`.
+    sub-step sums the series to the degree ``K`` of :func:`taylor_degree`
+    (truncation below a tenth of the unit round-off). Meant for the small,
+    well-scaled matrices stepped every controller period (the L1 predictor's
+    augmented matrix: ``||M||_1 ~ 0.003`` for the paper's design, ``K = 5``),
+    where it is much cheaper than :func:`scipy.linalg.expm`.
 
     Args:
         M: square matrix (n, n), e.g. an augmented ``[[A, B], [0, 0]] dt``.
@@ -115,7 +130,7 @@ def expm_action(M: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.fl
     norm = float(np.abs(M).sum(axis=0).max()) if M.size else 0.0
     substeps = max(1, int(np.ceil(norm / 0.5)))
     Ms = M / substeps if substeps > 1 else M
-    K = _taylor_terms(norm / substeps)
+    K = taylor_degree(norm / substeps)
     w = np.array(w, dtype=float, copy=True)
     for _ in range(substeps):
         acc = w
