@@ -232,9 +232,7 @@ class L1Estimator:
     # -- storage shared with a compiled step --------------------------------
     _STATE = ("x_hat", "omega", "theta", "sigma", "e")
 
-    def attach(
-        self, views: Mapping[str, NDArray[np.float64]], on_detach: Callable[[], None] | None = None
-    ) -> None:
+    def attach(self, views: Mapping[str, NDArray[np.float64]], on_detach: Callable[[], None] | None = None) -> None:
         """Keep the state in ``views`` (keys ``x_hat``, ``omega``, ``theta``,
         ``sigma``, ``e``; arrays of the right shapes, e.g. views of one
         buffer that a compiled step updates in place): the current values are
