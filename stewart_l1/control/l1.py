@@ -68,6 +68,8 @@ from .predictor import L1Bounds, L1Estimates, L1Estimator, matched_estimates
 
 __all__ = ["DEFAULT_GAMMA", "L1AdaptiveController"]
 
+_empty = np.empty  # (the hot path's fresh output array, without the module lookup)
+
 #: Default adaptation gain [-], one value for omega, theta and sigma as in the
 #: paper (which does not print its value). Forward Euler at dt = 1e-3 s bounds
 #: it: for the paper's design (wn = 10, zeta = 0.7, Q = I, PAPER_M0) the
@@ -148,6 +150,7 @@ class L1AdaptiveController(Controller):
         self.law = L1ControlLaw(k, self.dt)
         self._k_g = np.array(self.reference.k_g)
         self._t_tol = 1e-6 * self.dt  # (the fast path's period test: stricter than check_sample_time's)
+        self._const_parts: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self.reset()
 
     # -- configuration (read-only views) --------------------------------------
@@ -201,22 +204,17 @@ class L1AdaptiveController(Controller):
 
     def _kernel_constants(self) -> NDArray[np.float64]:
         """The constant buffer of the compiled step (layout:
-        :mod:`stewart_l1.kernels.controllers`), from the gains and bounds as they are now."""
-        est, g, b = self.estimator, self.estimator.gamma, self.estimator.bounds
-        c = np.concatenate(
-            [
-                est.kernel_constants(),
-                self._k_g.ravel(),
-                g["omega"],
-                g["theta"],
-                g["sigma"],
-                self.law.k,
-                b.omega.kernel_block(),
-                b.theta.kernel_block(),
-                b.sigma.kernel_block(),
-                [est.dt],
-            ]
-        ).astype(float)
+        :mod:`stewart_l1.kernels.controllers`), from the gains as they are now
+        (the design matrices, ``k_g`` and the boxes, immutable, are flattened once)."""
+        est, g = self.estimator, self.estimator.gamma
+        if self._const_parts is None:
+            b = est.bounds
+            self._const_parts = (
+                np.concatenate([est.kernel_constants(), self._k_g.ravel()]),
+                np.concatenate([b.omega.kernel_block(), b.theta.kernel_block(), b.sigma.kernel_block(), [est.dt]]),
+            )
+        design, boxes = self._const_parts
+        c = np.concatenate([design, g["omega"], g["theta"], g["sigma"], self.law.k, boxes]).astype(float)
         if c.size != L1_CONST or self.law.dt != est.dt:
             raise ControllerError("internal: the L1 constant buffer does not match the kernel layout")
         return c
@@ -292,9 +290,8 @@ class L1AdaptiveController(Controller):
         if self._u0 == "zero":
             return np.zeros(6)
         r0 = x[:6] if self._u0 == "hold" else r
-        est = self.estimator
-        rest = est.theta_hat @ x + est.sigma_hat - self.reference.k_g @ r0
-        return self.law.steady_state(est.omega_hat, rest)
+        omega, theta, sigma = self.estimator.current()
+        return self.law.steady_state(omega, theta @ x + sigma - self._k_g @ r0)
 
     def start(self, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         """Start the predictor at ``x`` and the filter per ``u0``."""
@@ -329,12 +326,13 @@ class L1AdaptiveController(Controller):
         (``TypeError``) another dtype or layout. Any other case, and any
         refusal, takes the checked path of :meth:`.Controller.step`, which
         converts the inputs or raises the error."""
-        if self._fast and t.__class__ is float and abs(t - (self._t + self.dt)) <= self._t_tol:
-            u = np.empty(6)
+        if self._fast and t.__class__ is float:
             try:
-                if l1_step_kernel(x, r, self._state, self._const, u):
-                    self._t = t
-                    return u
+                if abs(t - (self._t + self.dt)) <= self._t_tol:
+                    u = _empty(6)
+                    if l1_step_kernel(x, r, self._state, self._const, u):
+                        self._t = t
+                        return u
             except TypeError:
                 pass
         return super().step(t, x, r)
@@ -342,13 +340,13 @@ class L1AdaptiveController(Controller):
     def _control_compiled(self, t: float, x: ArrayLike, r: ArrayLike, first: bool) -> NDArray[np.float64]:
         """:meth:`control` (and :meth:`start`) by the compiled kernel (same arithmetic, same order)."""
         est, law = self.estimator, self.law
-        if first:
-            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            est.start(x)
-            law.reset(self._initial_control(x, r))
-            self._bind_state()
-        elif not (est.attached_to(self._views) and law.attached_to(self._u_view)):
+        if not (est.attached_to(self._views) and law.attached_to(self._u_view)):
             self._bind_state()  # the parts were stepped or reset on their own
+        if first:  # start(): xhat = x, the filter per u0, written into the bound state
+            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
+            u0 = self._initial_control(x, r)
+            self._views["x_hat"][...] = x
+            self._u_view[...] = u0
         u = np.empty(6)
         try:  # (the kernel takes float64 contiguous vectors only and checks their sizes and values)
             done = l1_step_kernel(x, r, self._state, self._const, u)
