@@ -387,7 +387,10 @@ def controller_step_case(platform: Platform, controller: str = "l1", ticks: int 
     the filter where they were in the run (stepping at a frozen state instead
     would drive the estimates to unrealistic values). After ``ticks`` calls the
     controller is reset and the record replayed (the reset and the first-step
-    initialisation, once per ``ticks`` calls, are part of the time).
+    initialisation, once per ``ticks`` calls, are part of the time). The
+    record's ``(t, x, r)`` are made once, as arrays of their own (a closed
+    loop's plant hands the controller a fresh state): a call costs the step and
+    one list lookup, not the slicing of the record.
     """
     dt = 1e-3
     scenario = platform_scenario(platform.params, "step")  # the platform's own step, as simulate runs it
@@ -396,8 +399,7 @@ def controller_step_case(platform: Platform, controller: str = "l1", ticks: int 
         progress=False, record_estimates=False,
     )  # fmt: skip
     run, ctrl = pair[controller], pair.controllers[controller]
-    xs = np.ascontiguousarray(run.state[:ticks])
-    rs = np.ascontiguousarray(run.reference[:ticks])
+    rows = [(i * dt, run.state[i].copy(), run.reference[i].copy()) for i in range(ticks)]
     step = ctrl.step
     ctrl.reset()
     k = [0]
@@ -408,7 +410,8 @@ def controller_step_case(platform: Platform, controller: str = "l1", ticks: int 
             ctrl.reset()
             i = 0
         k[0] = i + 1
-        return step(i * dt, xs[i], rs[i])
+        t, x, r = rows[i]
+        return step(t, x, r)
 
     return call
 

@@ -58,7 +58,7 @@ from ..kernels.controllers import (
     L1_THETA,
     L1_U,
     L1_XHAT,
-    l1_step_kernel,
+    l1_step_packed,
 )
 from . import paper_values as pv
 from ._validate import as_array, sigma_box_half_width
@@ -185,8 +185,10 @@ class L1AdaptiveController(Controller):
         self.law.reset(None)
         self._eta = np.zeros(6)
         if self._compiled:
-            self._const = self._kernel_constants()  # gains and bounds as they are now
-            self._state = np.zeros(L1_STATE)
+            # one buffer, [state | constants] (the gains as they are now): the step
+            # hands the kernel one array for both (numba's call costs per array)
+            self._buffer = np.concatenate([np.zeros(L1_STATE), self._kernel_constants()])
+            self._state, self._const = self._buffer[:L1_STATE], self._buffer[L1_STATE:]
             st = self._state
 
             def view(at: int, shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -330,7 +332,7 @@ class L1AdaptiveController(Controller):
             try:
                 if abs(t - (self._t + self.dt)) <= self._t_tol:
                     u = _empty(6)
-                    if l1_step_kernel(x, r, self._state, self._const, u):
+                    if l1_step_packed(x, r, self._buffer, u):
                         self._t = t
                         return u
             except TypeError:
@@ -349,10 +351,10 @@ class L1AdaptiveController(Controller):
             self._u_view[...] = u0
         u = np.empty(6)
         try:  # (the kernel takes float64 contiguous vectors only and checks their sizes and values)
-            done = l1_step_kernel(x, r, self._state, self._const, u)
+            done = l1_step_packed(x, r, self._buffer, u)
         except TypeError:  # another type, layout or a read-only array: a checked copy
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            done = l1_step_kernel(x, r, self._state, self._const, u)
+            done = l1_step_packed(x, r, self._buffer, u)
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")

@@ -265,6 +265,14 @@ def l1_step_kernel(x, r, st, c, u_out):
     return True
 
 
+@kernel(compile_once=True)
+def l1_step_packed(x, r, buf, u_out):
+    """:func:`l1_step_kernel` on one buffer ``[state (L1_STATE) | constants
+    (L1_CONST)]``: the Python step's entry (numba's call from Python costs per
+    array argument; four instead of five)."""
+    return l1_step_kernel(x, r, buf[:L1_STATE], buf[L1_STATE : L1_STATE + L1_CONST], u_out)
+
+
 @kernel
 def mrac_step_kernel(x, r, st, c, u_out):
     """One MRAC tick (see :meth:`.mrac.MRACController.step`): ``e = x - x_m``,
