@@ -429,6 +429,85 @@ def test_compiled_state_follows_parts_stepped_on_their_own():
     np.testing.assert_allclose(ctrls[0].theta_hat, ctrls[1].theta_hat, rtol=1e-12)
 
 
+@pytest.mark.parametrize(
+    "detach",
+    [
+        lambda c, x: c.estimator.reset(x),
+        lambda c, x: c.estimator.start(x + 1e-3),
+        lambda c, x: c.estimator.step(x, c.u),
+        lambda c, x: c.law.reset(c.u + 1.0),
+        lambda c, x: c.law.step(c.omega_hat, np.full(6, 5.0)),
+    ],
+    ids=["estimator.reset", "estimator.start", "estimator.step", "law.reset", "law.step"],
+)
+def test_fast_step_sees_every_way_the_parts_leave_the_buffer(detach):
+    """The compiled step's hot path tests nothing but ``t``: each operation that
+    replaces the estimator's or the filter's arrays must close it, so that the
+    next step continues from the parts' new values exactly as the readable path
+    does (same operation on both controllers, then the same steps)."""
+    ctrls = [L1AdaptiveController(PAPER_M0, PAPER_C0, PAPER_G0, compiled=f) for f in (True, False)]
+    plant = LinearPlant(1.1 * PAPER_M0, PAPER_C0, PAPER_G0, DT)
+    x, us = x0_table2(), []
+    for k in range(20):
+        if k == 8:
+            for c in ctrls:
+                detach(c, x)
+        us.append([c.step(k * DT, x, R_STEP) for c in ctrls])
+        x = plant.step(x, us[-1][1])
+    us = np.array(us)
+    # (the two paths differ by round-off only, amplified by 20 ticks of adaptation: 1e-12 relative)
+    np.testing.assert_allclose(us[:, 0], us[:, 1], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(ctrls[0].theta_hat, ctrls[1].theta_hat, rtol=1e-12)
+    np.testing.assert_allclose(ctrls[0].x_hat, ctrls[1].x_hat, rtol=1e-12, atol=1e-15)
+
+
+def test_fast_step_checks_the_period_and_returns_fresh_arrays():
+    ctrl = L1AdaptiveController(PAPER_M0, PAPER_C0, PAPER_G0)
+    x = x0_table2()
+    u0 = ctrl.step(0.0, x, R_STEP)
+    u1 = ctrl.step(DT, x, R_STEP)  # the hot path from here on
+    u2 = ctrl.step(2 * DT, x, R_STEP)
+    assert u1 is not u2 and not np.shares_memory(u1, u2) and not np.shares_memory(u0, u1)
+    kept = u1.copy()
+    ctrl.step(3 * DT, x, R_STEP)
+    np.testing.assert_array_equal(u1, kept)  # a returned u is the caller's: never written again
+    for t in (3 * DT, 5 * DT, np.nan, np.inf):  # repeated, skipped, not finite
+        with pytest.raises(ControllerError):
+            ctrl.step(t, x, R_STEP)
+    assert ctrl.t == 3 * DT
+    ctrl.step(np.float64(4 * DT), x, R_STEP)  # another number type: the checked path
+    ctrl.step(5 * DT, x, R_STEP)
+    assert ctrl.t == 5 * DT
+
+
+def test_step_gives_the_same_u_for_every_input_layout():
+    """float64 contiguous vectors take the kernel directly; lists, other dtypes,
+    read-only and strided arrays are converted first: the same result."""
+    ref_ctrl, ctrl = (L1AdaptiveController(PAPER_M0, PAPER_C0, PAPER_G0) for _ in range(2))
+    x = x0_table2()
+    wide = np.zeros(24)
+    wide[::2] = x
+    ro = x.copy()
+    ro.setflags(write=False)
+    layouts = [x, list(x), x.astype(np.longdouble), ro, wide[::2], x.reshape(1, 12)[0]]
+    for k, xk in enumerate(layouts + layouts):
+        np.testing.assert_array_equal(ctrl.step(k * DT, xk, R_STEP), ref_ctrl.step(k * DT, x, R_STEP))
+    with pytest.raises(ShapeError):
+        ctrl.step(len(layouts) * 2 * DT, x.reshape(2, 6), R_STEP)
+    with pytest.raises(ShapeError):
+        ctrl.step(len(layouts) * 2 * DT, x.astype(np.float32)[:6], R_STEP)
+
+
+def test_kernel_constants_need_the_reference_models_block_structure(ref):
+    initial = matched_estimates(ref, PAPER_C0, PAPER_G0)
+    est = L1Estimator(ref, DT, initial, L1Bounds.paper(theta_center=initial.theta), 1.0)
+    assert est.kernel_constants().shape == (144 + 72 + 72,)
+    est._b_dt = est._b_dt.copy()
+    est._b_dt[0, 0] = 1e-9  # a position row of b that is not zero: the kernel's shortcut would be wrong
+    with pytest.raises(ControllerError, match="block structure"):
+        est.kernel_constants()
+
+
 def test_estimate_buffer_is_a_live_view():
     ctrl = L1AdaptiveController(PAPER_M0, PAPER_C0, PAPER_G0)
     buf, fields = ctrl.estimate_buffer()

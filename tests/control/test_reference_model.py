@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
 import scipy.signal
 
-from stewart_l1.control import PAPER_M0, ReferenceModel, expm_action, lyapunov_p, zoh_discretize
+from stewart_l1.control import (
+    PAPER_C0,
+    PAPER_G0,
+    PAPER_M0,
+    ReferenceModel,
+    expm_action,
+    lyapunov_p,
+    matched_estimates,
+    zoh_discretize,
+)
+from stewart_l1.control.reference_model import TAYLOR_TOL, taylor_degree
 from stewart_l1.exceptions import ControllerError, ShapeError, StewartL1Error
 
 
@@ -102,6 +114,33 @@ def test_expm_action_matches_expm(rng):
         w = rng.normal(size=18)
         expected = scipy.linalg.expm(M) @ w
         np.testing.assert_allclose(expm_action(M, w), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("norm", [0.0, 1e-20, 0.0029, 0.1, 0.5])
+def test_taylor_degree_is_the_smallest_meeting_its_bound(norm):
+    k = taylor_degree(norm)
+    bound = [norm ** (j + 1) / math.factorial(j + 1) for j in range(k + 1)]
+    assert bound[k] <= TAYLOR_TOL
+    assert k == 0 or bound[k - 1] > TAYLOR_TOL
+    assert taylor_degree(0.0029) == 5  # the paper's design (||M||_1 ~ 0.003: module docstring)
+
+
+def test_the_compiled_predictor_uses_the_same_taylor_tolerance():
+    from stewart_l1.kernels import controllers
+
+    assert controllers.TAYLOR_TOL == TAYLOR_TOL
+
+
+def test_expm_action_at_the_predictors_scale_is_exact_to_round_off(ref, rng):
+    # the L1 predictor's augmented matrix for the paper's design (theta = matched: ||M||_1 ~ 3e-3)
+    est0 = matched_estimates(ref, PAPER_C0, PAPER_G0)
+    M = np.zeros((18, 18))
+    M[:12, :12] = (ref.A_m + ref.b @ est0.theta) * 1e-3
+    M[:12, 12:] = ref.b * 1e-3
+    w = np.concatenate([rng.normal(size=12), 300.0 * rng.normal(size=6)])
+    expected = scipy.linalg.expm(M) @ w
+    # the truncation is <= 4/3 TAYLOR_TOL ||w||_1; what is left is the rounding of both sides (a few ulp)
+    assert np.max(np.abs(expm_action(M, w) - expected)) <= 8 * np.finfo(float).eps * np.abs(w).max()
 
 
 def test_derivative(ref, rng):
