@@ -58,7 +58,7 @@ from ..kernels.controllers import (
     L1_THETA,
     L1_U,
     L1_XHAT,
-    l1_step_kernel,
+    l1_step_packed,
 )
 from . import paper_values as pv
 from ._validate import as_array, sigma_box_half_width
@@ -67,6 +67,8 @@ from .filter import L1ControlLaw
 from .predictor import L1Bounds, L1Estimates, L1Estimator, matched_estimates
 
 __all__ = ["DEFAULT_GAMMA", "L1AdaptiveController"]
+
+_empty = np.empty  # (the hot path's fresh output array, without the module lookup)
 
 #: Default adaptation gain [-], one value for omega, theta and sigma as in the
 #: paper (which does not print its value). Forward Euler at dt = 1e-3 s bounds
@@ -147,6 +149,8 @@ class L1AdaptiveController(Controller):
             self._u0 = as_array(u0, (6,), "u0")
         self.law = L1ControlLaw(k, self.dt)
         self._k_g = np.array(self.reference.k_g)
+        self._t_tol = 1e-6 * self.dt  # (the fast path's period test: stricter than check_sample_time's)
+        self._const_parts: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self.reset()
 
     # -- configuration (read-only views) --------------------------------------
@@ -176,12 +180,15 @@ class L1AdaptiveController(Controller):
     def reset_state(self) -> None:
         """Back to the initial estimates; the next :meth:`step` re-initialises the
         predictor (``xhat = x``) and the filter state (per ``u0``)."""
+        self._fast = False  # (the fast path of step() is closed until a checked step opens it)
         self.estimator.reset()
         self.law.reset(None)
         self._eta = np.zeros(6)
         if self._compiled:
-            self._const = self._kernel_constants()  # gains and bounds as they are now
-            self._state = np.zeros(L1_STATE)
+            # one buffer, [state | constants] (the gains as they are now): the step
+            # hands the kernel one array for both (numba's call costs per array)
+            self._buffer = np.concatenate([np.zeros(L1_STATE), self._kernel_constants()])
+            self._state, self._const = self._buffer[:L1_STATE], self._buffer[L1_STATE:]
             st = self._state
 
             def view(at: int, shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -199,22 +206,17 @@ class L1AdaptiveController(Controller):
 
     def _kernel_constants(self) -> NDArray[np.float64]:
         """The constant buffer of the compiled step (layout:
-        :mod:`stewart_l1.kernels.controllers`), from the gains and bounds as they are now."""
-        est, g, b = self.estimator, self.estimator.gamma, self.estimator.bounds
-        c = np.concatenate(
-            [
-                est.kernel_constants(),
-                self._k_g.ravel(),
-                g["omega"],
-                g["theta"],
-                g["sigma"],
-                self.law.k,
-                b.omega.kernel_block(),
-                b.theta.kernel_block(),
-                b.sigma.kernel_block(),
-                [est.dt],
-            ]
-        ).astype(float)
+        :mod:`stewart_l1.kernels.controllers`), from the gains as they are now
+        (the design matrices, ``k_g`` and the boxes, immutable, are flattened once)."""
+        est, g = self.estimator, self.estimator.gamma
+        if self._const_parts is None:
+            b = est.bounds
+            self._const_parts = (
+                np.concatenate([est.kernel_constants(), self._k_g.ravel()]),
+                np.concatenate([b.omega.kernel_block(), b.theta.kernel_block(), b.sigma.kernel_block(), [est.dt]]),
+            )
+        design, boxes = self._const_parts
+        c = np.concatenate([design, g["omega"], g["theta"], g["sigma"], self.law.k, boxes]).astype(float)
         if c.size != L1_CONST or self.law.dt != est.dt:
             raise ControllerError("internal: the L1 constant buffer does not match the kernel layout")
         return c
@@ -222,8 +224,8 @@ class L1AdaptiveController(Controller):
     def _bind_state(self) -> None:
         """Keep the estimates, predictor, error, filter state and ``eta`` in the
         kernel's state buffer (the parts' accessors then read it)."""
-        self.estimator.attach(self._views)
-        self.law.attach(self._u_view)
+        self.estimator.attach(self._views, self._parts_detached)
+        self.law.attach(self._u_view, self._parts_detached)
         eta = self._state[L1_ETA : L1_ETA + 6]
         eta[...] = self._eta
         self._eta = eta
@@ -290,9 +292,8 @@ class L1AdaptiveController(Controller):
         if self._u0 == "zero":
             return np.zeros(6)
         r0 = x[:6] if self._u0 == "hold" else r
-        est = self.estimator
-        rest = est.theta_hat @ x + est.sigma_hat - self.reference.k_g @ r0
-        return self.law.steady_state(est.omega_hat, rest)
+        omega, theta, sigma = self.estimator.current()
+        return self.law.steady_state(omega, theta @ x + sigma - self._k_g @ r0)
 
     def start(self, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         """Start the predictor at ``x`` and the filter per ``u0``."""
@@ -311,23 +312,51 @@ class L1AdaptiveController(Controller):
         self.law.step(omega, theta_x + sigma - self._k_g @ r)
         return u
 
+    def _parts_detached(self) -> None:
+        """The estimator or the filter left the kernel's buffer (stepped or reset
+        on its own): the next :meth:`step` takes the checked path, which binds them again."""
+        self._fast = False
+
+    def step(self, t: float, x: ArrayLike, r: ArrayLike) -> NDArray[np.float64]:
+        """One controller period (:meth:`.Controller.step`: same arguments, result and errors).
+
+        The compiled hot path: when ``t`` is a float one period after the last
+        step and the estimator and the filter are in the kernel's buffer (both
+        known from the last checked step: nothing is tested per call but ``t``),
+        the kernel is called at once on ``x`` and ``r`` as given; it checks their
+        sizes and values and changes nothing when they are wrong, and refuses
+        (``TypeError``) another dtype or layout. Any other case, and any
+        refusal, takes the checked path of :meth:`.Controller.step`, which
+        converts the inputs or raises the error."""
+        if self._fast and t.__class__ is float:
+            try:
+                if abs(t - (self._t + self.dt)) <= self._t_tol:
+                    u = _empty(6)
+                    if l1_step_packed(x, r, self._buffer, u):
+                        self._t = t
+                        return u
+            except TypeError:
+                pass
+        return super().step(t, x, r)
+
     def _control_compiled(self, t: float, x: ArrayLike, r: ArrayLike, first: bool) -> NDArray[np.float64]:
         """:meth:`control` (and :meth:`start`) by the compiled kernel (same arithmetic, same order)."""
         est, law = self.estimator, self.law
-        if first:
-            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            est.start(x)
-            law.reset(self._initial_control(x, r))
-            self._bind_state()
-        elif not (est.attached_to(self._views) and law.attached_to(self._u_view)):
+        if not (est.attached_to(self._views) and law.attached_to(self._u_view)):
             self._bind_state()  # the parts were stepped or reset on their own
+        if first:  # start(): xhat = x, the filter per u0, written into the bound state
+            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
+            u0 = self._initial_control(x, r)
+            self._views["x_hat"][...] = x
+            self._u_view[...] = u0
         u = np.empty(6)
         try:  # (the kernel takes float64 contiguous vectors only and checks their sizes and values)
-            done = l1_step_kernel(x, r, self._state, self._const, u)
+            done = l1_step_packed(x, r, self._buffer, u)
         except TypeError:  # another type, layout or a read-only array: a checked copy
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            done = l1_step_kernel(x, r, self._state, self._const, u)
+            done = l1_step_packed(x, r, self._buffer, u)
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
+        self._fast = True  # (bound and started: the next step may take the fast path)
         return u
