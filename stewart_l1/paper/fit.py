@@ -90,6 +90,8 @@ from .matrices import (
 from .parameters import COG_PARAMETERS, PARAMETERS, TABLE1_PRINTED, apply_parameters, check_names, printed_unit
 
 _INFEASIBLE = 1e12
+#: Parameter sets a fit keeps by point (:meth:`_Problem.build`).
+_BUILT = 64
 
 
 class _Problem:
@@ -130,9 +132,27 @@ class _Problem:
                     self.prior_sigma.append(printed_unit(TABLE1_PRINTED[n]) / math.sqrt(12.0))
         self.lower = np.array([PARAMETERS[n].bounds[0] for n in names])
         self.upper = np.array([PARAMETERS[n].bounds[1] for n in names])
+        self._built: dict[tuple[float, ...], PlatformParams | ParameterError] = {}
 
     def build(self, x: ArrayLike) -> PlatformParams:
-        return apply_parameters(self.params, dict(zip(self.names, map(float, x))))
+        """The parameter set at ``x`` (validated; raises its ``ParameterError``).
+
+        Kept for the last :data:`_BUILT` points: the Jacobian asks for each of
+        its points twice (feasible, then evaluated) and the optimizer returns to
+        points it has seen; the set is immutable, so a kept one never goes stale."""
+        key = tuple(map(float, x))
+        hit = self._built.get(key)
+        if hit is None:
+            try:
+                hit = apply_parameters(self.params, dict(zip(self.names, key)))
+            except ParameterError as exc:
+                hit = exc
+            if len(self._built) >= _BUILT:
+                self._built.pop(next(iter(self._built)))
+            self._built[key] = hit
+        if isinstance(hit, ParameterError):
+            raise hit
+        return hit
 
     def feasible(self, x: ArrayLike) -> bool:
         """Whether ``x`` gives a physical parameter set (``check_params``)."""

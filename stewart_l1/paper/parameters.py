@@ -7,6 +7,7 @@ leg offsets (:mod:`.fit`).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,8 +160,30 @@ def get_parameters(params: PlatformParams, names: Sequence[str]) -> dict[str, fl
 
 
 def apply_parameters(params: PlatformParams, values: Mapping[str, float]) -> PlatformParams:
-    """A copy of ``params`` with the named parameters set (validated again)."""
+    """A copy of ``params`` with the named parameters set, validated once.
+
+    The changes go into one :meth:`~stewart_l1.model.PlatformParams.replace`
+    (the leg parts, the platform mass and inertia together): the set is checked
+    once per call, not once per parameter (the fit calls this for every trial
+    point). The values are the same as setting them one by one: every
+    parameter names its own field or inertia entries."""
     check_names(list(values))
+    parts: dict[str, dict[str, float]] = {"cylinder": {}, "rod": {}}
+    changes: dict[str, object] = {}
+    inertia = None
     for name, value in values.items():
-        params = PARAMETERS[name].set(params, value)
-    return params
+        v = float(value)
+        part, attr = name.split("_", 1)
+        if part in parts:
+            parts[part][attr] = v
+        elif name == "platform_mass":
+            changes[name] = v
+        else:  # platform_inertia_xx (the xx and yy entries) or platform_inertia_zz
+            inertia = np.array(params.platform_inertia, dtype=float) if inertia is None else inertia
+            inertia[[0, 1] if name.endswith("_xx") else [2]] = v
+    for part, attrs in parts.items():
+        if attrs:
+            changes[part] = dataclasses.replace(getattr(params, part), **attrs)
+    if inertia is not None:
+        changes["platform_inertia"] = inertia
+    return params.replace(**changes) if changes else params
