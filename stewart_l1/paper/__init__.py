@@ -61,7 +61,8 @@ _EXPORTS = {
     "ledger": ("STATUSES", "Claim", "Ledger", "check_l1_stability", "paper_ledger"),
     "comparison": ("compare_with_paper", "identification_skip_reason", "paper_applicability", "validate"),
     "report": ("HEATMAP_FILE", "PaperFidelityReport"),
-    "claims": ("STARTS", "START_TEXT", "PeakClaim", "distribution_peak_claim", "nominal_peak_claim", "peak_claim"),
+    "claims": ("STARTS", "START_TEXT", "PeakClaim", "PeakClaimRuns", "distribution_peak_claim", "nominal_peak_claim",
+               "peak_claim"),
     "pipeline": ("PROMISED_FILES", "Reproduction", "reproduce"),
 }  # fmt: skip
 

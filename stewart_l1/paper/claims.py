@@ -30,9 +30,25 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..model import PlatformParams, load_params
-from ..robustness import StudySpec, Uncertainty, load_uncertainty, paired_reductions, run_chunk, run_studies
+from ..robustness import (
+    StudyBatch,
+    StudySpec,
+    Uncertainty,
+    load_uncertainty,
+    paired_reductions,
+    run_chunk,
+    run_studies,
+)
 
-__all__ = ["STARTS", "START_TEXT", "PeakClaim", "distribution_peak_claim", "nominal_peak_claim", "peak_claim"]
+__all__ = [
+    "STARTS",
+    "START_TEXT",
+    "PeakClaim",
+    "PeakClaimRuns",
+    "distribution_peak_claim",
+    "nominal_peak_claim",
+    "peak_claim",
+]
 
 #: The initial velocities [m/s] compared (angular rates zero).
 STARTS = {"moving": (0.0, 1.0, 0.0), "rest": (0.0, 0.0, 0.0)}
@@ -172,6 +188,25 @@ def _row_peaks(rows: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
+def _nominal_specs(
+    params: PlatformParams | None, scenarios: Sequence[str], gammas: Sequence[float], duration: float
+) -> tuple[list[dict[str, Any]], list[StudySpec]]:
+    """The nominal rows' keys and their one-sample studies (the nominal plant from each start)."""
+    params_dict = (params or load_params()).to_dict()
+    keys, specs = [], []
+    for scenario in scenarios:
+        for start, velocity in STARTS.items():
+            uncertainty = Uncertainty("nominal", f"nominal plant from {start}").replace(
+                initial_state__velocity=list(velocity)
+            )
+            for gamma in gammas:
+                keys.append({"scenario": scenario, "start": start, "gamma": float(gamma)})
+                specs.append(
+                    StudySpec(uncertainty, 1, scenario=scenario, duration=duration, gamma=gamma, params=params_dict)
+                )
+    return keys, specs
+
+
 def nominal_peak_claim(
     params: PlatformParams | None = None,
     scenarios: Sequence[str] = ("step", "step-pi"),
@@ -179,18 +214,46 @@ def nominal_peak_claim(
     duration: float = 3.0,
 ) -> list[dict[str, Any]]:
     """The nominal rows of :class:`PeakClaim` (in this process: one pair of runs each)."""
+    keys, specs = _nominal_specs(params, scenarios, gammas, duration)
+    return [{**key, **_row_peaks(run_chunk(spec, [0]))} for key, spec in zip(keys, specs)]
+
+
+def _distribution_specs(
+    params: PlatformParams | None,
+    uncertainty: Uncertainty | None,
+    n: int,
+    gammas: Sequence[float],
+    scenario: str,
+    duration: float,
+    seed: int,
+) -> tuple[list[tuple[str, float]], list[StudySpec]]:
+    """The distribution rows' keys ``(start, gamma)`` and their studies (the same plants for every row)."""
+    base = uncertainty or load_uncertainty("paper")
     params_dict = (params or load_params()).to_dict()
+    keys, specs = [], []
+    for start, velocity in STARTS.items():
+        u = base.replace(initial_state__velocity=list(velocity))
+        for gamma in gammas:
+            keys.append((start, float(gamma)))
+            specs.append(StudySpec(u, n, seed, scenario, duration, gamma=gamma, params=params_dict, label=start))
+    return keys, specs
+
+
+def _distribution_rows(keys: list[tuple[str, float]], studies: Sequence[Any]) -> list[dict[str, Any]]:
     rows = []
-    for scenario in scenarios:
-        for start, velocity in STARTS.items():
-            uncertainty = Uncertainty("nominal", f"nominal plant from {start}").replace(
-                initial_state__velocity=list(velocity)
-            )
-            for gamma in gammas:
-                spec = StudySpec(uncertainty, 1, scenario=scenario, duration=duration, gamma=gamma, params=params_dict)
-                rows.append(
-                    {"scenario": scenario, "start": start, "gamma": float(gamma), **_row_peaks(run_chunk(spec, [0]))}
-                )
+    for (start, gamma), study in zip(keys, studies):
+        s = study.summary().to_dict()
+        red = paired_reductions(study.table)
+        rows.append(
+            {
+                "start": start,
+                "gamma": gamma,
+                "pairs": int(len(red)),
+                "leg2": s["paired"]["reduction_percent"]["leg 2"],
+                "largest": s["paired"]["reduction_percent"]["largest"],
+                "diverged": {c: s["controllers"][c]["diverged"] for c in ("mrac", "l1")},
+            }
+        )
     return rows
 
 
@@ -206,29 +269,31 @@ def distribution_peak_claim(
 ) -> list[dict[str, Any]]:
     """The distribution rows of :class:`PeakClaim` (``cluster``: options of
     :func:`~stewart_l1.robustness.run_studies`, e.g. ``workers=2``)."""
-    base = uncertainty or load_uncertainty("paper")
-    params_dict = (params or load_params()).to_dict()
-    keys, specs = [], []
-    for start, velocity in STARTS.items():
-        u = base.replace(initial_state__velocity=list(velocity))
-        for gamma in gammas:
-            keys.append((start, float(gamma)))
-            specs.append(StudySpec(u, n, seed, scenario, duration, gamma=gamma, params=params_dict, label=start))
-    rows = []
-    for (start, gamma), study in zip(keys, run_studies(specs, **cluster)):
-        s = study.summary().to_dict()
-        red = paired_reductions(study.table)
-        rows.append(
-            {
-                "start": start,
-                "gamma": gamma,
-                "pairs": int(len(red)),
-                "leg2": s["paired"]["reduction_percent"]["leg 2"],
-                "largest": s["paired"]["reduction_percent"]["largest"],
-                "diverged": {c: s["controllers"][c]["diverged"] for c in ("mrac", "l1")},
-            }
-        )
-    return rows
+    keys, specs = _distribution_specs(params, uncertainty, n, gammas, scenario, duration, seed)
+    return _distribution_rows(keys, run_studies(specs, **cluster))
+
+
+def _settings(
+    u: Uncertainty,
+    n: int,
+    nominal_gammas: Sequence[float],
+    distribution_gammas: Sequence[float],
+    scenarios: Sequence[str],
+    duration: float,
+    seed: int,
+) -> dict[str, Any]:
+    return {
+        "scenarios": list(scenarios),
+        "scenario": scenarios[0],
+        "duration": duration,
+        "n": n,
+        "seed": seed,
+        "nominal_gammas": [float(g) for g in nominal_gammas],
+        "distribution_gammas": [float(g) for g in distribution_gammas],
+        "uncertainty": u.name,
+        "uncertainty_source": u.source,
+        "plant": "virtual-work",
+    }
 
 
 def peak_claim(
@@ -249,16 +314,41 @@ def peak_claim(
     return PeakClaim(
         nominal_peak_claim(params, scenarios, nominal_gammas, duration),
         distribution_peak_claim(params, u, n, distribution_gammas, scenarios[0], duration, seed, **cluster),
-        {
-            "scenarios": list(scenarios),
-            "scenario": scenarios[0],
-            "duration": duration,
-            "n": n,
-            "seed": seed,
-            "nominal_gammas": [float(g) for g in nominal_gammas],
-            "distribution_gammas": [float(g) for g in distribution_gammas],
-            "uncertainty": u.name,
-            "uncertainty_source": u.source,
-            "plant": "virtual-work",
-        },
+        _settings(u, n, nominal_gammas, distribution_gammas, scenarios, duration, seed),
     )
+
+
+class PeakClaimRuns:
+    """:func:`peak_claim`'s runs, every one (the nominal pairs too) submitted
+    now to a cluster (:func:`~stewart_l1.robustness.dask_cluster`), the claim
+    collected later (:meth:`result`): the caller works meanwhile (the
+    reproduction runs its own stages while the cluster's workers run these).
+    Same arguments as :func:`peak_claim` but ``conn``; same numbers (a
+    sample's rows depend only on its spec and index, wherever it runs)."""
+
+    def __init__(
+        self,
+        conn: Any,
+        params: PlatformParams | None = None,
+        *,
+        n: int = 50,
+        nominal_gammas: Sequence[float] = (1e2, 3e2, 1e3, 3e3, 1e4),
+        distribution_gammas: Sequence[float] = (1e2, 1e3, 1e4),
+        scenarios: Sequence[str] = ("step", "step-pi"),
+        duration: float = 3.0,
+        seed: int = 1,
+        uncertainty: Uncertainty | None = None,
+    ) -> None:
+        u = uncertainty or load_uncertainty("paper")
+        self._settings = _settings(u, n, nominal_gammas, distribution_gammas, scenarios, duration, seed)
+        self._nominal, nominal = _nominal_specs(params, scenarios, nominal_gammas, duration)
+        self._keys, dist = _distribution_specs(params, u, n, distribution_gammas, scenarios[0], duration, seed)
+        self._batch = StudyBatch(conn, [*dist, *nominal])  # (the long studies first)
+
+    def result(self, patience: float = 30.0) -> PeakClaim:
+        """Wait for the runs (``patience``: seconds without a worker before a
+        :class:`~stewart_l1.exceptions.StudyError`) and assemble the claim."""
+        studies = self._batch.studies(progress=False, patience=patience)
+        k = len(self._keys)
+        nominal = [{**key, **_row_peaks(rows)} for key, rows in zip(self._nominal, self._batch.tables[k:])]
+        return PeakClaim(nominal, _distribution_rows(self._keys, studies[:k]), dict(self._settings))

@@ -4,7 +4,7 @@ Stage of the data flow: every stage of the toolkit -> **the reproduction**
 (the paper's front door): ``report.md`` and ``report.html``, led by the
 claims ledger.
 
-Steps (each reports progress and its wall time):
+Steps (each reports progress, its wall time and this process's CPU time):
 
 1. write the URDF and loop file of the shipped parameters;
 2. build the closed-chain model and run the fidelity report against Eq. 31
@@ -17,7 +17,9 @@ Steps (each reports progress and its wall time):
    per-leg actuator-peak comparison (the 39.95 % claim), and that claim as
    a distribution: from rest and from Table 2's moving start, over Gamma on
    the nominal plant and over the default uncertainty at the design gain
-   (:mod:`.claims`, on a local dask cluster of 2 workers);
+   (:mod:`.claims`: 240 runs on a local dask cluster of one worker process,
+   submitted after step 1 and run on the other core while this process does
+   steps 2-4, collected at the end of step 4);
 5. the playback HTML of the L1 step run (meshcat, self-contained);
 6. a quick benchmark, when the caller passes one (``stewart-l1 reproduce``
    passes :func:`stewart_l1.bench.tiny_benchmark`);
@@ -44,6 +46,7 @@ from ..conventions import conventions_dict
 from ..io import Document, ensure_dir, load_trajectory, write_json, write_text
 from ..model import load_params, write_urdf
 from ..platform import Platform, load_platform
+from ..robustness import dask_cluster
 from ..sim import (
     Payload,
     check_path,
@@ -56,7 +59,7 @@ from ..sim import (
 )
 from ..viz import export_html
 from . import values as pv
-from .claims import START_TEXT, PeakClaim, peak_claim
+from .claims import START_TEXT, PeakClaim, PeakClaimRuns
 from .comparison import validate
 from .ledger import Ledger
 from .report import PaperFidelityReport
@@ -100,14 +103,20 @@ Benchmark = Callable[[], tuple[dict[str, Any], str]]
 
 _T = TypeVar("_T")
 
+#: Worker processes of the peak claim's cluster: one, for the other core of a
+#: 2-core machine (this process keeps the first busy meanwhile).
+CLAIM_WORKERS = 1
+
 
 @dataclass
 class Reproduction:
-    """What a reproduction produced: output directory, ledger, timings, numbers."""
+    """What a reproduction produced: output directory, ledger, timings (wall,
+    and this process's CPU time: the claim's worker runs beside it) [s], numbers."""
 
     out: Path
     ledger: Ledger | None
     timings: dict[str, float] = field(default_factory=dict)
+    cpu_timings: dict[str, float] = field(default_factory=dict)
     numbers: dict[str, Any] = field(default_factory=dict)
 
 
@@ -116,7 +125,7 @@ def _stderr(msg: str) -> None:
 
 
 class _Steps:
-    """Numbered steps with progress lines and wall times (into ``rep.timings``)."""
+    """Numbered steps with progress lines, wall and CPU times (into ``rep.timings``, ``rep.cpu_timings``)."""
 
     def __init__(self, rep: Reproduction, n: int, say: Callable[[str], None]):
         self.rep, self.n, self.say = rep, n, say
@@ -126,11 +135,15 @@ class _Steps:
     def run(self, key: str, title: str, work: Callable[[], _T]) -> _T:
         self.i += 1
         self.say(f"[{self.i}/{self.n}] {title} ...")
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = work()
         self.rep.timings[key] = time.perf_counter() - t0
+        self.rep.cpu_timings[key] = time.process_time() - c0
         total = time.perf_counter() - self.t_start
-        self.say(f"      done in {self.rep.timings[key]:.1f} s (total {total:.1f} s)")
+        self.say(
+            f"      done in {self.rep.timings[key]:.1f} s (this process's CPU {self.rep.cpu_timings[key]:.1f} s; "
+            f"total {total:.1f} s)"
+        )
         return result
 
 
@@ -154,20 +167,26 @@ def reproduce(
     steps = _Steps(rep, 7 if benchmark is not None else 6, say)
 
     platform = steps.run("urdf", "URDF and loop closures of the shipped paper platform", lambda: _platform(out))
-    fidelity, fidelity_files = steps.run(
-        "fidelity",
-        "fidelity report against the paper's M0, C0, G0 (Eq. 31) and identification",
-        lambda: _fidelity(rep, platform, quick),
-    )
-    sweep = steps.run(
-        "lambda", "L1 condition lambda = ||G||_L1 L over the filter gain (Fig. 5)", lambda: _lambda_sweep(rep, quick)
-    )
-    runs = steps.run(
-        "closed loop",
-        "closed loop: step and sine scenarios, L1 and MRAC, nonlinear Pinocchio plant",
-        lambda: _closed_loop(rep, platform, quick, say),
-    )
-    steps.run("playback", "meshcat playback HTML of the L1 step run", lambda: _playback(out, platform))
+    # The peak claim's runs go to one worker process now (spawned, not waited for) and run on the other
+    # core while this process does the fidelity report, the lambda sweep and the scenario runs.
+    with dask_cluster(CLAIM_WORKERS, wait=False) as conn:
+        claim_runs = PeakClaimRuns(conn, platform.params, **_claim_settings(quick))
+        fidelity, fidelity_files = steps.run(
+            "fidelity",
+            "fidelity report against the paper's M0, C0, G0 (Eq. 31) and identification",
+            lambda: _fidelity(rep, platform, quick),
+        )
+        sweep = steps.run(
+            "lambda",
+            "L1 condition lambda = ||G||_L1 L over the filter gain (Fig. 5)",
+            lambda: _lambda_sweep(rep, quick),
+        )
+        runs = steps.run(
+            "closed loop",
+            "closed loop: step and sine scenarios, L1 and MRAC, nonlinear Pinocchio plant",
+            lambda: _closed_loop(rep, platform, quick, say, claim_runs),
+        )
+        steps.run("playback", "meshcat playback HTML of the L1 step run", lambda: _playback(out, platform))
     bench = None if benchmark is None else steps.run("benchmark", "quick benchmark", lambda: _benchmark(rep, benchmark))
     rep.timings["total"] = time.perf_counter() - steps.t_start
     steps.run(
@@ -204,21 +223,31 @@ def _lambda_sweep(rep: Reproduction, quick: bool) -> Any:
     return sweep
 
 
-def _closed_loop(rep: Reproduction, platform: Platform, quick: bool, say: Callable[[str], None]) -> dict[str, Any]:
-    """The scenario runs, the peak claim over starts and plants, the Gamma sweep; fills the ledger."""
+def _closed_loop(
+    rep: Reproduction, platform: Platform, quick: bool, say: Callable[[str], None], claim_runs: PeakClaimRuns
+) -> dict[str, Any]:
+    """The scenario runs, the Gamma sweep, the peak claim over starts and plants (its runs already on
+    the cluster: collected last); fills the ledger."""
     out = rep.out
     runs = _run_scenarios(platform, out, quick, say)
     rep.numbers["runs"] = runs
-    claim = _peak_claim(platform.params, quick, say)
-    write_json(out / "peak_claim.json", claim.to_dict())
-    rep.numbers["peak_claim"] = claim
-    _fill_peak_claim(rep.ledger, runs, claim)
-    _fill_sigma_claim(rep.ledger, runs)
     gammas = (300.0, 1000.0) if quick else (100.0, 300.0, 1000.0, 3000.0, 10000.0)
     say(f"      Gamma sweep on the step: {', '.join(f'{g:g}' for g in gammas)}")
     sweep_gamma = gamma_sweep(platform, platform_scenario(platform.params, "step"), gammas, 0.5 if quick else 1.5)
     write_json(out / "gamma_sweep.json", sweep_gamma.to_dict())
     rep.numbers["gamma_sweep"] = sweep_gamma
+    settings = _claim_settings(quick)
+    say(
+        f"      peak claim: nominal plant from rest and moving, and {settings['n']} plants of the default "
+        f"uncertainty (on {CLAIM_WORKERS} worker process since step 2)"
+    )
+    t0 = time.perf_counter()
+    claim = claim_runs.result()
+    rep.timings["peak claim (waited for)"] = time.perf_counter() - t0
+    write_json(out / "peak_claim.json", claim.to_dict())
+    rep.numbers["peak_claim"] = claim
+    _fill_peak_claim(rep.ledger, runs, claim)
+    _fill_sigma_claim(rep.ledger, runs)
     return runs
 
 
@@ -255,6 +284,7 @@ def _write_report(
             "quick": quick,
             "ledger": rep.ledger.to_list(),
             "timings_s": rep.timings,
+            "cpu_timings_s": rep.cpu_timings,
             "lambda_design": rep.numbers["lambda_sweep"]["lambda_design"],
             "runs": runs,
             "files": files,
@@ -340,20 +370,15 @@ def _run_pair(
     }
 
 
-def _peak_claim(params: Any, quick: bool, say: Callable[[str], None]) -> PeakClaim:
+def _claim_settings(quick: bool) -> dict[str, Any]:
     """The peak claim from rest and from Table 2's moving start: over Gamma on
     the nominal plant, over the default uncertainty at Gamma = 1000."""
-    n = 8 if quick else 50
-    say(f"      peak claim: nominal plant from rest and moving, and {n} plants of the default uncertainty")
-    return peak_claim(
-        params,
-        n=n,
-        nominal_gammas=(1e3,) if quick else (1e2, 3e2, 1e3, 3e3, 1e4),
-        distribution_gammas=(1e3,),  # (the design gain; over Gamma on the nominal plant: a 20 s budget)
-        duration=1.0 if quick else 3.0,
-        workers=2,
-        progress=False,
-    )
+    return {
+        "n": 8 if quick else 50,
+        "nominal_gammas": (1e3,) if quick else (1e2, 3e2, 1e3, 3e3, 1e4),
+        "distribution_gammas": (1e3,),  # (the design gain; over Gamma on the nominal plant: a 20 s budget)
+        "duration": 1.0 if quick else 3.0,
+    }
 
 
 def _fill_peak_claim(ledger: Ledger, runs: dict[str, Any], claim: PeakClaim) -> None:

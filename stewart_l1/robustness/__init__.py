@@ -19,10 +19,12 @@ from .._lazy import lazy_names
 
 __all__ = [
     "RobustnessStudy",
+    "StudyBatch",
     "StudySpec",
     "Summary",
     "Uncertainty",
     "build_table",
+    "dask_cluster",
     "load_study",
     "load_uncertainty",
     "paired_reductions",
@@ -41,6 +43,8 @@ _LAZY = {  # imported on first use: the study module imports dask
     "run_sample": "stewart_l1.robustness.runner",
     "run_study": "stewart_l1.robustness.study",
     "run_studies": "stewart_l1.robustness.study",
+    "StudyBatch": "stewart_l1.robustness.study",
+    "dask_cluster": "stewart_l1.robustness.study",
     "Uncertainty": "stewart_l1.robustness.uncertainty",
     "load_uncertainty": "stewart_l1.robustness.uncertainty",
     "RobustnessStudy": "stewart_l1.robustness.result",

@@ -81,7 +81,16 @@ from ..sim.progress import ProgressBar
 from .result import RobustnessStudy, mark_running, save_partial
 from .runner import StudySpec, refused_samples, run_chunk
 
-__all__ = ["TaskWindow", "chunks", "dask_cluster", "default_workers", "run_studies", "run_study", "tasks_in_flight"]
+__all__ = [
+    "StudyBatch",
+    "TaskWindow",
+    "chunks",
+    "dask_cluster",
+    "default_workers",
+    "run_studies",
+    "run_study",
+    "tasks_in_flight",
+]
 
 #: Most samples per task (about a second of work each on the 3 s step).
 MAX_CHUNK = 16
@@ -384,7 +393,7 @@ def _connect_scheduler(scheduler: str, timeout: float) -> _Connection:
     return _Connection(client, len(client.scheduler_info(n_workers=-1)["workers"]))
 
 
-def _connect(workers: int | None, scheduler: str | None, timeout: float) -> _Connection:
+def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: bool = True) -> _Connection:
     from distributed import LocalCluster
 
     if scheduler is not None:
@@ -418,7 +427,8 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float) -> _Con
         cluster.scale(n)
         client = _client_class()(cluster, set_as_default=False)
         try:
-            client.wait_for_workers(n, timeout=max(timeout, 60.0))
+            if wait:
+                client.wait_for_workers(n, timeout=max(timeout, 60.0))
         except (TimeoutError, OSError):
             raise StudyError(f"the local cluster's {n} workers did not start within {max(timeout, 60.0):g} s") from None
     except BaseException:  # (an interrupt while the workers start: none is left behind)
@@ -498,46 +508,101 @@ def run_studies(
         StudyError: bad options, workers that cannot run stewart-l1, lost samples.
         SchedulerUnreachableError: nothing answers at ``scheduler``, or no workers.
     """
-    specs = list(specs)
-    if not specs or not all(isinstance(s, StudySpec) for s in specs):
-        raise StudyError("run_studies needs one or more StudySpec")
-    if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1):
-        raise StudyError(f"chunk_size must be an integer >= 1, got {chunk_size!r}", "chunk_size", chunk_size)
-    parts = {} if partial is None else partial
-    total = sum(s.n for s in specs)
     t0 = time.perf_counter()
-    refused = [refused_samples(spec) for spec in specs]  # before the study: reported, not run
+    StudyBatch.check(specs, chunk_size)
     with dask_cluster(workers, scheduler, connect_timeout) as conn:
-        t_ready = time.perf_counter()
-        size = chunk_size or max(1, min(MAX_CHUNK, math.ceil(total / (CHUNKS_PER_WORKER * conn.workers))))
+        batch = StudyBatch(conn, specs, chunk_size=chunk_size, partial=partial, t0=t0)
+        studies = batch.studies(progress, on_chunk, connect_timeout)
+    if scheduler:
+        for study in studies:
+            study.info["scheduler"] = redact(scheduler)
+    return studies
+
+
+class StudyBatch:
+    """Studies submitted to a connection (:func:`dask_cluster`) now and
+    collected later (:meth:`studies`): this process may do other work while
+    the cluster runs them (the reproduction's peak claim). The rows are those
+    of :func:`run_studies` (a sample's rows depend only on its spec and index).
+
+    Args:
+        conn: The connection (``dask_cluster(...)``'s).
+        specs: The studies.
+        chunk_size: Samples per task (default: module docstring).
+        partial: Filled with the finished chunks' rows as they arrive.
+        t0: Start of the wall time of ``info`` (default: now).
+    """
+
+    def __init__(
+        self,
+        conn: Any,
+        specs: Sequence[StudySpec],
+        *,
+        chunk_size: int | None = None,
+        partial: dict[tuple[int, int], list[dict[str, Any]]] | None = None,
+        t0: float | None = None,
+    ) -> None:
+        self.specs = self.check(specs, chunk_size)
+        self.t0 = time.perf_counter() if t0 is None else t0
+        self.conn, self.parts = conn, {} if partial is None else partial
+        self.refused = [refused_samples(spec) for spec in self.specs]  # before the study: reported, not run
+        self.t_ready = time.perf_counter()
+        self.total = sum(s.n for s in self.specs)
+        self.size = chunk_size or max(1, min(MAX_CHUNK, math.ceil(self.total / (CHUNKS_PER_WORKER * conn.workers))))
+        items = ((s, c, str(c.start)) for s, spec in enumerate(self.specs) for c in chunks(spec.n, self.size))
+        # (scattered once unless the workers may still be starting: a scatter would wait for them)
+        scatter = conn.cluster is None or bool(conn.client.scheduler_info(n_workers=1)["workers"])
+        window = tasks_in_flight(conn.workers)
+        self.runs = TaskWindow(conn.client, _task, self.specs, items, window, "robustness", scatter)
+        self.tables: list[list[dict[str, Any]]] = []  # (each study's rows in sample order, once collected)
+        self.runs.start()
+
+    @staticmethod
+    def check(specs: Sequence[StudySpec], chunk_size: int | None) -> list[StudySpec]:
+        """The specs as a list (:class:`~stewart_l1.exceptions.StudyError` on bad ones or a bad chunk size)."""
+        specs = list(specs)
+        if not specs or not all(isinstance(s, StudySpec) for s in specs):
+            raise StudyError("run_studies needs one or more StudySpec")
+        if chunk_size is not None and (
+            isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1
+        ):
+            raise StudyError(f"chunk_size must be an integer >= 1, got {chunk_size!r}", "chunk_size", chunk_size)
+        return specs
+
+    def studies(
+        self,
+        progress: bool | None = None,
+        on_chunk: Callable[[int, int], None] | None = None,
+        patience: float = 10.0,
+    ) -> list[RobustnessStudy]:
+        """Wait for every task (as :func:`run_studies`; ``patience``: seconds
+        without a worker before :class:`~stewart_l1.exceptions.StudyError`)."""
         show = sys.stderr.isatty() if progress is None else bool(progress)
-        bar = ProgressBar(total, show, "robustness ", unit="samples")
+        bar = ProgressBar(self.total, show, "robustness ", unit="samples")
         done, compute, by_worker = 0, 0.0, {}
-        items = ((s, chunk, str(chunk.start)) for s, spec in enumerate(specs) for chunk in chunks(spec.n, size))
-        runs = TaskWindow(conn.client, _task, specs, items, tasks_in_flight(conn.workers), "robustness")
-        with contextlib.closing(runs):
-            for (s, chunk), (rows, worker, seconds) in runs.results(float(connect_timeout)):
-                parts[(s, chunk.start)] = rows
+        with contextlib.closing(self.runs):
+            for (s, chunk), (rows, worker, seconds) in self.runs.results(float(patience)):
+                self.parts[(s, chunk.start)] = rows
                 done += len(chunk)
                 compute += seconds
                 by_worker[worker] = by_worker.get(worker, 0) + len(chunk)
                 bar.update(done)
                 if on_chunk is not None:
-                    on_chunk(done, total)
+                    on_chunk(done, self.total)
         bar.close(done)
-        tables = _assemble(specs, parts)
-    info = {
-        "workers": conn.workers,
-        "scheduler": redact(scheduler) if scheduler else "LocalCluster (127.0.0.1)",
-        "chunk_size": size,
-        "tasks": runs.submitted,
-        "wall_time_s": time.perf_counter() - t0,
-        "startup_s": t_ready - t0,
-        "compute_s": compute,
-        "samples_per_worker": by_worker,
-        "refused_at_start": [len(r) for r in refused],
-    }
-    return [RobustnessStudy.from_rows(spec, rows, info) for spec, rows in zip(specs, tables)]
+        tables = self.tables = _assemble(self.specs, self.parts)
+        info = {
+            "workers": self.conn.workers,
+            "scheduler": "LocalCluster (127.0.0.1)" if self.conn.cluster is not None else "scheduler",
+            "chunk_size": self.size,
+            "tasks": self.runs.submitted,
+            "wall_time_s": time.perf_counter() - self.t0,
+            "startup_s": self.t_ready - self.t0,
+            "compute_s": compute,
+            "samples_per_worker": by_worker,
+            "refused_at_start": [len(r) for r in self.refused],
+        }
+        return [RobustnessStudy.from_rows(spec, rows, dict(info)) for spec, rows in zip(self.specs, tables)]
 
 
 def tasks_in_flight(workers: int) -> int:
@@ -547,7 +612,7 @@ def tasks_in_flight(workers: int) -> int:
 
 @contextlib.contextmanager
 def dask_cluster(
-    workers: int | None = None, scheduler: str | None = None, connect_timeout: float = 10.0
+    workers: int | None = None, scheduler: str | None = None, connect_timeout: float = 10.0, *, wait: bool = True
 ) -> Iterator[Any]:
     """A checked dask client (module docstring: cluster, addresses, interruption).
 
@@ -559,10 +624,18 @@ def dask_cluster(
     the client and a local cluster are closed within a few seconds and the
     worker processes this process started are ended.
 
+    ``wait=False`` (a local cluster only) yields as soon as the worker
+    processes are spawned, before they have started (they run this
+    interpreter and package, so they are not checked): tasks submitted
+    meanwhile wait for them (:class:`StudyBatch`), and this process goes on
+    with its own work while they start (the reproduction).
+
     Raises:
         StudyError: bad options, workers that cannot run this stewart-l1.
         SchedulerUnreachableError: nothing (or no dask scheduler, or no worker) at ``scheduler``.
     """
+    if not wait and scheduler is not None:
+        raise StudyError("wait=False is for a local cluster (workers=), not a scheduler address", "wait")
     if not (
         isinstance(connect_timeout, int | float)
         and not isinstance(connect_timeout, bool)
@@ -570,9 +643,10 @@ def dask_cluster(
         and connect_timeout > 0
     ):
         raise StudyError(f"connect_timeout must be > 0 s, got {connect_timeout!r}", "connect_timeout")
-    conn = _connect(workers, scheduler, float(connect_timeout))
+    conn = _connect(workers, scheduler, float(connect_timeout), wait)
     try:
-        _check_workers(conn.client)
+        if wait:
+            _check_workers(conn.client)
         yield conn
     finally:
         conn.close()
@@ -591,6 +665,8 @@ class TaskWindow:
             ``stewart-l1-{name}-{token}-{s}-{label}`` (labels unique per ``s``).
         window: Most tasks in flight.
         name: The kind of task, in its key.
+        scatter: Send each shared object to the cluster once (default), or
+            with each task (small objects, a cluster whose workers are still starting).
     """
 
     def __init__(
@@ -601,14 +677,18 @@ class TaskWindow:
         items: Iterable[tuple[int, Any, str]],
         window: int,
         name: str,
+        scatter: bool = True,
     ) -> None:
         self.client, self.window, self.submitted = client, window, 0
         self._fn, self._name = fn, name
-        self._shared = [client.scatter(obj, hash=False) for obj in shared]  # (one copy on the cluster, not per task)
+        # (one copy on the cluster, not per task; without scatter, a small object goes with each task:
+        # scatter waits for a worker, which a cluster still starting does not have yet)
+        self._shared = [client.scatter(obj, hash=False) for obj in shared] if scatter else list(shared)
         self._todo = iter(items)
         self._token = uuid.uuid4().hex[:12]
         self._where: dict[Any, tuple[int, Any]] = {}
         self._flight: set[Any] = set()
+        self._ac: Any = None
 
     def _submit(self, ac: Any) -> None:
         while len(self._flight) < self.window:
@@ -623,15 +703,22 @@ class TaskWindow:
             self.submitted += 1
             ac.add(fut)
 
+    def start(self) -> None:
+        """Submit the first window of tasks now (they run while this process
+        does something else; :meth:`results` submits the rest)."""
+        from distributed import as_completed
+
+        if self._ac is None:
+            self._ac = as_completed([], loop=self.client.loop)
+            self._submit(self._ac)
+
     def results(self, patience: float) -> Iterator[tuple[tuple[int, Any], Any]]:
         """``((s, arg), result)`` as tasks finish, the next tasks submitted as
         results come in (:meth:`close` ends it early); stops with
         :class:`~stewart_l1.exceptions.StudyError` when the cluster has had no
         worker for ``patience`` seconds or a task killed workers repeatedly."""
-        from distributed import as_completed
-
-        ac = as_completed([], loop=self.client.loop)
-        self._submit(ac)
+        self.start()
+        ac = self._ac
         for fut in _completed(self.client, ac, lambda: bool(self._flight), patience):
             self._flight.discard(fut)
             item = self._where.pop(fut.key)
