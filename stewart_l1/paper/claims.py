@@ -344,11 +344,13 @@ class PeakClaimRuns:
         self._nominal, nominal = _nominal_specs(params, scenarios, nominal_gammas, duration)
         self._keys, dist = _distribution_specs(params, u, n, distribution_gammas, scenarios[0], duration, seed)
         self._batch = StudyBatch(conn, [*dist, *nominal])  # (the long studies first)
+        self.info: dict[str, Any] = {}
 
     def result(self, patience: float = 30.0) -> PeakClaim:
         """Wait for the runs (``patience``: seconds without a worker before a
         :class:`~stewart_l1.exceptions.StudyError`) and assemble the claim."""
         studies = self._batch.studies(progress=False, patience=patience)
+        self.info = dict(studies[0].info)  # (the cluster's: wall time, the workers' compute time [s], ...)
         k = len(self._keys)
         nominal = [{**key, **_row_peaks(rows)} for key, rows in zip(self._nominal, self._batch.tables[k:])]
         return PeakClaim(nominal, _distribution_rows(self._keys, studies[:k]), dict(self._settings))

@@ -424,8 +424,11 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: b
                 silence_logs=logging.CRITICAL,
                 local_directory=scratch.name,
             )
-        cluster.scale(n)
-        client = _client_class()(cluster, set_as_default=False)
+        if wait:
+            cluster.scale(n)
+        client = _client_class()(cluster, set_as_default=False)  # (it waits for the workers the cluster has)
+        if not wait:
+            cluster.scale(n)  # (now: the workers start in the cluster's loop while this thread goes on)
         try:
             if wait:
                 client.wait_for_workers(n, timeout=max(timeout, 60.0))

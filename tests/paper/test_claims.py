@@ -49,3 +49,21 @@ def test_distribution_rows():
         assert 0.0 <= r["largest"]["l1_better"] <= 1.0
     header, table = PeakClaim([], rows).distribution_table()
     assert len(table) == 2 and len(table[0]) == len(header)
+
+
+def test_claim_runs_on_a_cluster_started_without_waiting_equal_the_claim_in_process():
+    # The reproduction submits the claim's runs to one worker spawned, not waited for, and collects them
+    # later: a sample's rows depend only on its spec and index, so every number equals the claim computed
+    # in this process (each study's samples run here in order); compared exactly.
+    from stewart_l1.paper import claims
+    from stewart_l1.robustness import RobustnessStudy, dask_cluster, run_chunk
+
+    options = {"n": 2, "nominal_gammas": (1e3,), "distribution_gammas": (1e3,), "scenarios": ("step",)}
+    with dask_cluster(1, wait=False) as conn:
+        late = claims.PeakClaimRuns(conn, duration=0.2, **options).result()
+    keys, specs = claims._distribution_specs(None, None, 2, (1e3,), "step", 0.2, 1)
+    here = [RobustnessStudy.from_rows(s, run_chunk(s, range(s.n)), {}) for s in specs]
+    assert late.distribution == claims._distribution_rows(keys, here)
+    assert late.nominal == claims.nominal_peak_claim(None, ("step",), (1e3,), 0.2)
+    assert len(late.nominal) == 2 and len(late.distribution) == 2
+    assert late.settings["n"] == 2 and late.settings["duration"] == 0.2

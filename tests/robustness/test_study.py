@@ -23,7 +23,7 @@ from stewart_l1.cli import main
 from stewart_l1.exceptions import SchedulerUnreachableError, StudyError
 from stewart_l1.robustness.result import load_study
 from stewart_l1.robustness.runner import MAX_SAMPLES, StudySpec, run_chunk
-from stewart_l1.robustness.study import run_studies, run_study
+from stewart_l1.robustness.study import StudyBatch, dask_cluster, run_studies, run_study
 from stewart_l1.robustness.table import build_table
 from stewart_l1.robustness.uncertainty import load_uncertainty
 from tests.conftest import BannerServer
@@ -343,3 +343,20 @@ def test_a_huge_study_submits_a_bounded_window(cluster2):
         while observer.run_on_scheduler(count) and time.monotonic() < deadline:
             time.sleep(0.1)
         assert observer.run_on_scheduler(count) == 0
+
+
+def test_a_batch_submitted_before_the_workers_start_equals_the_serial_table(spec, serial):
+    # dask_cluster(wait=False) yields before its worker has started; the batch's tasks (the spec sent
+    # with each: a scatter would wait for a worker) queue until it has, then run while this process
+    # does other work (the reproduction), and the table is the serial one
+    with dask_cluster(1, wait=False) as conn:
+        batch = StudyBatch(conn, [spec], chunk_size=4)
+        assert batch.runs.submitted == 2  # (submitted at once: the window holds them)
+        (study,) = batch.studies(progress=False, patience=30.0)
+    _same(study.table, serial)
+    assert study.info["tasks"] == 2 and study.info["workers"] == 1
+
+
+def test_not_waiting_is_for_a_local_cluster_only():
+    with pytest.raises(StudyError, match="wait=False"), dask_cluster(scheduler="tcp://127.0.0.1:1", wait=False):
+        pass
