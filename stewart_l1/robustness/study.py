@@ -512,9 +512,10 @@ def run_studies(
         SchedulerUnreachableError: nothing answers at ``scheduler``, or no workers.
     """
     t0 = time.perf_counter()
-    StudyBatch.check(specs, chunk_size)
+    specs = StudyBatch.check(specs, chunk_size)
+    refused = [refused_samples(spec) for spec in specs]  # before the study: reported, not run
     with dask_cluster(workers, scheduler, connect_timeout) as conn:
-        batch = StudyBatch(conn, specs, chunk_size=chunk_size, partial=partial, t0=t0)
+        batch = StudyBatch(conn, specs, chunk_size=chunk_size, partial=partial, t0=t0, refused=refused)
         studies = batch.studies(progress, on_chunk, connect_timeout)
     if scheduler:
         for study in studies:
@@ -534,6 +535,10 @@ class StudyBatch:
         chunk_size: Samples per task (default: module docstring).
         partial: Filled with the finished chunks' rows as they arrive.
         t0: Start of the wall time of ``info`` (default: now).
+        refused: Each study's samples refused at the start
+            (:func:`~stewart_l1.robustness.runner.refused_samples`), when the
+            caller has scanned them; else they are scanned when collected, while
+            the cluster runs (the workers refuse them in their rows either way).
     """
 
     def __init__(
@@ -544,19 +549,20 @@ class StudyBatch:
         chunk_size: int | None = None,
         partial: dict[tuple[int, int], list[dict[str, Any]]] | None = None,
         t0: float | None = None,
+        refused: list[dict[int, str]] | None = None,
     ) -> None:
         self.specs = self.check(specs, chunk_size)
         self.t0 = time.perf_counter() if t0 is None else t0
-        self.conn, self.parts = conn, {} if partial is None else partial
-        self.refused = [refused_samples(spec) for spec in self.specs]  # before the study: reported, not run
+        self.conn, self.parts, self.refused = conn, {} if partial is None else partial, refused
         self.t_ready = time.perf_counter()
         self.total = sum(s.n for s in self.specs)
         self.size = chunk_size or max(1, min(MAX_CHUNK, math.ceil(self.total / (CHUNKS_PER_WORKER * conn.workers))))
         items = ((s, c, str(c.start)) for s, spec in enumerate(self.specs) for c in chunks(spec.n, self.size))
         # (scattered once unless the workers may still be starting: a scatter would wait for them)
         scatter = conn.cluster is None or bool(conn.client.scheduler_info(n_workers=1)["workers"])
-        window = tasks_in_flight(conn.workers)
-        self.runs = TaskWindow(conn.client, _task, self.specs, items, window, "robustness", scatter)
+        self.runs = TaskWindow(
+            conn.client, _task, self.specs, items, tasks_in_flight(conn.workers), "robustness", scatter
+        )
         self.tables: list[list[dict[str, Any]]] = []  # (each study's rows in sample order, once collected)
         self.runs.start()
 
@@ -573,13 +579,12 @@ class StudyBatch:
         return specs
 
     def studies(
-        self,
-        progress: bool | None = None,
-        on_chunk: Callable[[int, int], None] | None = None,
-        patience: float = 10.0,
+        self, progress: bool | None = None, on_chunk: Callable[[int, int], None] | None = None, patience: float = 10.0
     ) -> list[RobustnessStudy]:
         """Wait for every task (as :func:`run_studies`; ``patience``: seconds
         without a worker before :class:`~stewart_l1.exceptions.StudyError`)."""
+        if self.refused is None:
+            self.refused = [refused_samples(spec) for spec in self.specs]
         show = sys.stderr.isatty() if progress is None else bool(progress)
         bar = ProgressBar(self.total, show, "robustness ", unit="samples")
         done, compute, by_worker = 0, 0.0, {}
@@ -627,11 +632,8 @@ def dask_cluster(
     the client and a local cluster are closed within a few seconds and the
     worker processes this process started are ended.
 
-    ``wait=False`` (a local cluster only) yields as soon as the worker
-    processes are spawned, before they have started (they run this
-    interpreter and package, so they are not checked): tasks submitted
-    meanwhile wait for them (:class:`StudyBatch`), and this process goes on
-    with its own work while they start (the reproduction).
+    ``wait=False`` (a local cluster only: this interpreter and package, not checked) yields before the
+    workers have started; tasks submitted meanwhile wait for them (:class:`StudyBatch`, the reproduction).
 
     Raises:
         StudyError: bad options, workers that cannot run this stewart-l1.
@@ -684,8 +686,7 @@ class TaskWindow:
     ) -> None:
         self.client, self.window, self.submitted = client, window, 0
         self._fn, self._name = fn, name
-        # (one copy on the cluster, not per task; without scatter, a small object goes with each task:
-        # scatter waits for a worker, which a cluster still starting does not have yet)
+        # (one copy on the cluster, not per task; else a small object with each task: a scatter waits for a worker)
         self._shared = [client.scatter(obj, hash=False) for obj in shared] if scatter else list(shared)
         self._todo = iter(items)
         self._token = uuid.uuid4().hex[:12]
