@@ -244,7 +244,7 @@ def _closed_loop(
     t0 = time.perf_counter()
     claim = claim_runs.result()
     rep.timings["peak claim (waited for)"] = time.perf_counter() - t0
-    rep.cpu_timings["peak claim (the worker's runs)"] = claim_runs.info.get("compute_s", 0.0)
+    rep.cpu_timings["peak claim (the worker's runs)"] = claim_runs.info.get("cpu_s", 0.0)
     write_json(out / "peak_claim.json", claim.to_dict())
     rep.numbers["peak_claim"] = claim
     _fill_peak_claim(rep.ledger, runs, claim)

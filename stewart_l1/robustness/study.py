@@ -124,17 +124,17 @@ def chunks(n: int, size: int) -> list[range]:
     return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
-def _task(spec: StudySpec, indices: range) -> tuple[list[dict[str, Any]], str, float]:
-    """What a worker runs: the chunk's rows, the worker's address and its compute time [s]."""
+def _task(spec: StudySpec, indices: range) -> tuple[list[dict[str, Any]], str, tuple[float, float]]:
+    """What a worker runs: the chunk's rows, the worker's address and its compute (wall, CPU) time [s]."""
     from distributed import get_worker
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     rows = run_chunk(spec, indices)
     try:
         where = get_worker().address
     except ValueError:  # pragma: no cover - not on a worker
         where = "local"
-    return rows, where, time.perf_counter() - t0
+    return rows, where, (time.perf_counter() - t0, time.thread_time() - c0)
 
 
 def _warm_up() -> str:
@@ -581,18 +581,17 @@ class StudyBatch:
     def studies(
         self, progress: bool | None = None, on_chunk: Callable[[int, int], None] | None = None, patience: float = 10.0
     ) -> list[RobustnessStudy]:
-        """Wait for every task (as :func:`run_studies`; ``patience``: seconds
-        without a worker before :class:`~stewart_l1.exceptions.StudyError`)."""
+        """Wait for every task (as :func:`run_studies`; ``patience``: seconds without a worker: StudyError)."""
         if self.refused is None:
             self.refused = [refused_samples(spec) for spec in self.specs]
         show = sys.stderr.isatty() if progress is None else bool(progress)
         bar = ProgressBar(self.total, show, "robustness ", unit="samples")
-        done, compute, by_worker = 0, 0.0, {}
+        done, compute, cpu, by_worker = 0, 0.0, 0.0, {}
         with contextlib.closing(self.runs):
             for (s, chunk), (rows, worker, seconds) in self.runs.results(float(patience)):
                 self.parts[(s, chunk.start)] = rows
                 done += len(chunk)
-                compute += seconds
+                compute, cpu = compute + seconds[0], cpu + seconds[1]
                 by_worker[worker] = by_worker.get(worker, 0) + len(chunk)
                 bar.update(done)
                 if on_chunk is not None:
@@ -607,6 +606,7 @@ class StudyBatch:
             "wall_time_s": time.perf_counter() - self.t0,
             "startup_s": self.t_ready - self.t0,
             "compute_s": compute,
+            "cpu_s": cpu,  # (the tasks' CPU time on their workers, summed)
             "samples_per_worker": by_worker,
             "refused_at_start": [len(r) for r in self.refused],
         }
