@@ -81,7 +81,16 @@ from ..sim.progress import ProgressBar
 from .result import RobustnessStudy, mark_running, save_partial
 from .runner import StudySpec, refused_samples, run_chunk
 
-__all__ = ["TaskWindow", "chunks", "dask_cluster", "default_workers", "run_studies", "run_study", "tasks_in_flight"]
+__all__ = [
+    "StudyBatch",
+    "TaskWindow",
+    "chunks",
+    "dask_cluster",
+    "default_workers",
+    "run_studies",
+    "run_study",
+    "tasks_in_flight",
+]
 
 #: Most samples per task (about a second of work each on the 3 s step).
 MAX_CHUNK = 16
@@ -115,17 +124,17 @@ def chunks(n: int, size: int) -> list[range]:
     return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
-def _task(spec: StudySpec, indices: range) -> tuple[list[dict[str, Any]], str, float]:
-    """What a worker runs: the chunk's rows, the worker's address and its compute time [s]."""
+def _task(spec: StudySpec, indices: range) -> tuple[list[dict[str, Any]], str, tuple[float, float]]:
+    """What a worker runs: the chunk's rows, the worker's address and its compute (wall, CPU) time [s]."""
     from distributed import get_worker
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     rows = run_chunk(spec, indices)
     try:
         where = get_worker().address
     except ValueError:  # pragma: no cover - not on a worker
         where = "local"
-    return rows, where, time.perf_counter() - t0
+    return rows, where, (time.perf_counter() - t0, time.thread_time() - c0)
 
 
 def _warm_up() -> str:
@@ -384,7 +393,7 @@ def _connect_scheduler(scheduler: str, timeout: float) -> _Connection:
     return _Connection(client, len(client.scheduler_info(n_workers=-1)["workers"]))
 
 
-def _connect(workers: int | None, scheduler: str | None, timeout: float) -> _Connection:
+def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: bool = True) -> _Connection:
     from distributed import LocalCluster
 
     if scheduler is not None:
@@ -415,10 +424,14 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float) -> _Con
                 silence_logs=logging.CRITICAL,
                 local_directory=scratch.name,
             )
-        cluster.scale(n)
-        client = _client_class()(cluster, set_as_default=False)
+        if wait:
+            cluster.scale(n)
+        client = _client_class()(cluster, set_as_default=False)  # (it waits for the workers the cluster has)
+        if not wait:
+            cluster.scale(n)  # (now: the workers start in the cluster's loop while this thread goes on)
         try:
-            client.wait_for_workers(n, timeout=max(timeout, 60.0))
+            if wait:
+                client.wait_for_workers(n, timeout=max(timeout, 60.0))
         except (TimeoutError, OSError):
             raise StudyError(f"the local cluster's {n} workers did not start within {max(timeout, 60.0):g} s") from None
     except BaseException:  # (an interrupt while the workers start: none is left behind)
@@ -498,46 +511,106 @@ def run_studies(
         StudyError: bad options, workers that cannot run stewart-l1, lost samples.
         SchedulerUnreachableError: nothing answers at ``scheduler``, or no workers.
     """
-    specs = list(specs)
-    if not specs or not all(isinstance(s, StudySpec) for s in specs):
-        raise StudyError("run_studies needs one or more StudySpec")
-    if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1):
-        raise StudyError(f"chunk_size must be an integer >= 1, got {chunk_size!r}", "chunk_size", chunk_size)
-    parts = {} if partial is None else partial
-    total = sum(s.n for s in specs)
     t0 = time.perf_counter()
+    specs = StudyBatch.check(specs, chunk_size)
     refused = [refused_samples(spec) for spec in specs]  # before the study: reported, not run
     with dask_cluster(workers, scheduler, connect_timeout) as conn:
-        t_ready = time.perf_counter()
-        size = chunk_size or max(1, min(MAX_CHUNK, math.ceil(total / (CHUNKS_PER_WORKER * conn.workers))))
+        batch = StudyBatch(conn, specs, chunk_size=chunk_size, partial=partial, t0=t0, refused=refused)
+        studies = batch.studies(progress, on_chunk, connect_timeout)
+    if scheduler:
+        for study in studies:
+            study.info["scheduler"] = redact(scheduler)
+    return studies
+
+
+class StudyBatch:
+    """Studies submitted to a connection (:func:`dask_cluster`) now and
+    collected later (:meth:`studies`): this process may do other work while
+    the cluster runs them (the reproduction's peak claim). The rows are those
+    of :func:`run_studies` (a sample's rows depend only on its spec and index).
+
+    Args:
+        conn: The connection (``dask_cluster(...)``'s).
+        specs: The studies.
+        chunk_size: Samples per task (default: module docstring).
+        partial: Filled with the finished chunks' rows as they arrive.
+        t0: Start of the wall time of ``info`` (default: now).
+        refused: Each study's samples refused at the start
+            (:func:`~stewart_l1.robustness.runner.refused_samples`), when the
+            caller has scanned them; else they are scanned when collected, while
+            the cluster runs (the workers refuse them in their rows either way).
+    """
+
+    def __init__(
+        self,
+        conn: Any,
+        specs: Sequence[StudySpec],
+        *,
+        chunk_size: int | None = None,
+        partial: dict[tuple[int, int], list[dict[str, Any]]] | None = None,
+        t0: float | None = None,
+        refused: list[dict[int, str]] | None = None,
+    ) -> None:
+        self.specs = self.check(specs, chunk_size)
+        self.t0 = time.perf_counter() if t0 is None else t0
+        self.conn, self.parts, self.refused = conn, {} if partial is None else partial, refused
+        self.t_ready = time.perf_counter()
+        self.total = sum(s.n for s in self.specs)
+        self.size = chunk_size or max(1, min(MAX_CHUNK, math.ceil(self.total / (CHUNKS_PER_WORKER * conn.workers))))
+        items = ((s, c, str(c.start)) for s, spec in enumerate(self.specs) for c in chunks(spec.n, self.size))
+        # (scattered once unless the workers may still be starting: a scatter would wait for them)
+        scatter = conn.cluster is None or bool(conn.client.scheduler_info(n_workers=1)["workers"])
+        self.runs = TaskWindow(
+            conn.client, _task, self.specs, items, tasks_in_flight(conn.workers), "robustness", scatter
+        )
+        self.tables: list[list[dict[str, Any]]] = []  # (each study's rows in sample order, once collected)
+        self.runs.start()
+
+    @staticmethod
+    def check(specs: Sequence[StudySpec], chunk_size: int | None) -> list[StudySpec]:
+        """The specs as a list (:class:`~stewart_l1.exceptions.StudyError` on bad ones or a bad chunk size)."""
+        specs = list(specs)
+        if not specs or not all(isinstance(s, StudySpec) for s in specs):
+            raise StudyError("run_studies needs one or more StudySpec")
+        if chunk_size is not None and (
+            isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1
+        ):
+            raise StudyError(f"chunk_size must be an integer >= 1, got {chunk_size!r}", "chunk_size", chunk_size)
+        return specs
+
+    def studies(
+        self, progress: bool | None = None, on_chunk: Callable[[int, int], None] | None = None, patience: float = 10.0
+    ) -> list[RobustnessStudy]:
+        """Wait for every task (as :func:`run_studies`; ``patience``: seconds without a worker: StudyError)."""
+        if self.refused is None:
+            self.refused = [refused_samples(spec) for spec in self.specs]
         show = sys.stderr.isatty() if progress is None else bool(progress)
-        bar = ProgressBar(total, show, "robustness ", unit="samples")
-        done, compute, by_worker = 0, 0.0, {}
-        items = ((s, chunk, str(chunk.start)) for s, spec in enumerate(specs) for chunk in chunks(spec.n, size))
-        runs = TaskWindow(conn.client, _task, specs, items, tasks_in_flight(conn.workers), "robustness")
-        with contextlib.closing(runs):
-            for (s, chunk), (rows, worker, seconds) in runs.results(float(connect_timeout)):
-                parts[(s, chunk.start)] = rows
+        bar = ProgressBar(self.total, show, "robustness ", unit="samples")
+        done, compute, cpu, by_worker = 0, 0.0, 0.0, {}
+        with contextlib.closing(self.runs):
+            for (s, chunk), (rows, worker, seconds) in self.runs.results(float(patience)):
+                self.parts[(s, chunk.start)] = rows
                 done += len(chunk)
-                compute += seconds
+                compute, cpu = compute + seconds[0], cpu + seconds[1]
                 by_worker[worker] = by_worker.get(worker, 0) + len(chunk)
                 bar.update(done)
                 if on_chunk is not None:
-                    on_chunk(done, total)
+                    on_chunk(done, self.total)
         bar.close(done)
-        tables = _assemble(specs, parts)
-    info = {
-        "workers": conn.workers,
-        "scheduler": redact(scheduler) if scheduler else "LocalCluster (127.0.0.1)",
-        "chunk_size": size,
-        "tasks": runs.submitted,
-        "wall_time_s": time.perf_counter() - t0,
-        "startup_s": t_ready - t0,
-        "compute_s": compute,
-        "samples_per_worker": by_worker,
-        "refused_at_start": [len(r) for r in refused],
-    }
-    return [RobustnessStudy.from_rows(spec, rows, info) for spec, rows in zip(specs, tables)]
+        tables = self.tables = _assemble(self.specs, self.parts)
+        info = {
+            "workers": self.conn.workers,
+            "scheduler": "LocalCluster (127.0.0.1)" if self.conn.cluster is not None else "scheduler",
+            "chunk_size": self.size,
+            "tasks": self.runs.submitted,
+            "wall_time_s": time.perf_counter() - self.t0,
+            "startup_s": self.t_ready - self.t0,
+            "compute_s": compute,
+            "cpu_s": cpu,  # (the tasks' CPU time on their workers, summed)
+            "samples_per_worker": by_worker,
+            "refused_at_start": [len(r) for r in self.refused],
+        }
+        return [RobustnessStudy.from_rows(spec, rows, dict(info)) for spec, rows in zip(self.specs, tables)]
 
 
 def tasks_in_flight(workers: int) -> int:
@@ -547,7 +620,7 @@ def tasks_in_flight(workers: int) -> int:
 
 @contextlib.contextmanager
 def dask_cluster(
-    workers: int | None = None, scheduler: str | None = None, connect_timeout: float = 10.0
+    workers: int | None = None, scheduler: str | None = None, connect_timeout: float = 10.0, *, wait: bool = True
 ) -> Iterator[Any]:
     """A checked dask client (module docstring: cluster, addresses, interruption).
 
@@ -559,10 +632,15 @@ def dask_cluster(
     the client and a local cluster are closed within a few seconds and the
     worker processes this process started are ended.
 
+    ``wait=False`` (a local cluster only: this interpreter and package, not checked) yields before the
+    workers have started; tasks submitted meanwhile wait for them (:class:`StudyBatch`, the reproduction).
+
     Raises:
         StudyError: bad options, workers that cannot run this stewart-l1.
         SchedulerUnreachableError: nothing (or no dask scheduler, or no worker) at ``scheduler``.
     """
+    if not wait and scheduler is not None:
+        raise StudyError("wait=False is for a local cluster (workers=), not a scheduler address", "wait")
     if not (
         isinstance(connect_timeout, int | float)
         and not isinstance(connect_timeout, bool)
@@ -570,9 +648,10 @@ def dask_cluster(
         and connect_timeout > 0
     ):
         raise StudyError(f"connect_timeout must be > 0 s, got {connect_timeout!r}", "connect_timeout")
-    conn = _connect(workers, scheduler, float(connect_timeout))
+    conn = _connect(workers, scheduler, float(connect_timeout), wait)
     try:
-        _check_workers(conn.client)
+        if wait:
+            _check_workers(conn.client)
         yield conn
     finally:
         conn.close()
@@ -591,6 +670,8 @@ class TaskWindow:
             ``stewart-l1-{name}-{token}-{s}-{label}`` (labels unique per ``s``).
         window: Most tasks in flight.
         name: The kind of task, in its key.
+        scatter: Send each shared object to the cluster once (default), or
+            with each task (small objects, a cluster whose workers are still starting).
     """
 
     def __init__(
@@ -601,14 +682,17 @@ class TaskWindow:
         items: Iterable[tuple[int, Any, str]],
         window: int,
         name: str,
+        scatter: bool = True,
     ) -> None:
         self.client, self.window, self.submitted = client, window, 0
         self._fn, self._name = fn, name
-        self._shared = [client.scatter(obj, hash=False) for obj in shared]  # (one copy on the cluster, not per task)
+        # (one copy on the cluster, not per task; else a small object with each task: a scatter waits for a worker)
+        self._shared = [client.scatter(obj, hash=False) for obj in shared] if scatter else list(shared)
         self._todo = iter(items)
         self._token = uuid.uuid4().hex[:12]
         self._where: dict[Any, tuple[int, Any]] = {}
         self._flight: set[Any] = set()
+        self._ac: Any = None
 
     def _submit(self, ac: Any) -> None:
         while len(self._flight) < self.window:
@@ -623,15 +707,22 @@ class TaskWindow:
             self.submitted += 1
             ac.add(fut)
 
+    def start(self) -> None:
+        """Submit the first window of tasks now (they run while this process
+        does something else; :meth:`results` submits the rest)."""
+        from distributed import as_completed
+
+        if self._ac is None:
+            self._ac = as_completed([], loop=self.client.loop)
+            self._submit(self._ac)
+
     def results(self, patience: float) -> Iterator[tuple[tuple[int, Any], Any]]:
         """``((s, arg), result)`` as tasks finish, the next tasks submitted as
         results come in (:meth:`close` ends it early); stops with
         :class:`~stewart_l1.exceptions.StudyError` when the cluster has had no
         worker for ``patience`` seconds or a task killed workers repeatedly."""
-        from distributed import as_completed
-
-        ac = as_completed([], loop=self.client.loop)
-        self._submit(ac)
+        self.start()
+        ac = self._ac
         for fut in _completed(self.client, ac, lambda: bool(self._flight), patience):
             self._flight.discard(fut)
             item = self._where.pop(fut.key)
