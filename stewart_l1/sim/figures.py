@@ -94,9 +94,16 @@ def run_figure(
     if unknown:
         raise OptionError(f"unknown row {unknown[0]!r} (choose from {', '.join([*_DOF, *_CHANNELS])})", "rows")
     ncol, nrow = len(items), len(rows)
-    fig = Figure(figsize=(5.2 * ncol, 1.45 * nrow + 0.8), dpi=dpi, layout="constrained")
+    width, height = 5.2 * ncol, 1.45 * nrow + 0.8
+    fig = Figure(figsize=(width, height), dpi=dpi)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(nrow, ncol, squeeze=False, sharex="col", sharey="row")
+    # Fixed margins in inches (labels and titles of every panel have one size): the
+    # constrained layout measured every tick label of the 18 panels, half the figure's time.
+    top = 0.55 + (0.25 if title else 0.0)
+    grid = {"left": 0.95 / width, "right": 1 - 0.15 / width, "bottom": 0.45 / height, "top": 1 - top / height}
+    axes = fig.subplots(
+        nrow, ncol, squeeze=False, sharex="col", sharey="row", gridspec_kw={**grid, "hspace": 0.45, "wspace": 0.12}
+    )
     letters = "abcdefghijklmnopqrstuvwxyz"
     for c, (name, res) in enumerate(items):
         for r, row in enumerate(rows):
