@@ -56,6 +56,7 @@ from ..kernels.projection import (
     ROW_M,
     ROW_POSE,
     ROW_TWIST,
+    CompiledCall,
     forward,
     project,
 )
@@ -71,6 +72,16 @@ _ZERO6 = np.zeros(6)
 _NDARRAY, _F64, _SHAPE6 = np.ndarray, np.dtype(np.float64), (6,)
 _CRBA, _GRAVITY, _RNEA = pin.crba, pin.computeGeneralizedGravity, pin.rnea  # (the hot path's calls)
 _ROWS_M, _ROWS_J_P = slice(ROW_M, ROW_J_P), slice(ROW_J_P, ROW_CXD)
+# the hot path's kernels, called through their compiled entry points after the first call: the
+# inputs are exactly float (6,) writable C-contiguous arrays (``flags.carray``, the tests before
+# each call; numba specialises on the flag: one compiled kernel for every caller)
+_STATE, _PROJECT, _FORWARD = CompiledCall(closed_chain_state), CompiledCall(project), CompiledCall(forward)
+_SCREEN = CompiledCall(workspace_screen_at)
+
+
+def _vector6(value: ArrayLike, name: str) -> np.ndarray:
+    """``value`` as a new writable C-contiguous float (6,) array (the slow path of the input tests)."""
+    return np.array(as_vector6(value, name), order="C")
 
 
 class PinocchioDynamics:
@@ -107,7 +118,7 @@ class PinocchioDynamics:
     def _check_workspace(self, pose: np.ndarray, lengths: np.ndarray, J_p: np.ndarray) -> None:
         """Raise like :meth:`~stewart_l1.model.kinematics.Kinematics.check_workspace`
         (it decides) unless the compiled screen finds every limit surely held."""
-        if not workspace_screen_at(pose, lengths, J_p, self._limits):
+        if not _SCREEN.call(pose, lengths, J_p, self._limits):
             self.kin.check_workspace(pose, LegState.from_jacobian(lengths.copy(), J_p.copy()))
 
     # ------------------------------------------------------------ core
@@ -138,19 +149,19 @@ class PinocchioDynamics:
             UnreachablePoseError: (checked) below the base, out of stroke, a joint beyond its limit.
             SingularPoseError: (checked) cond(J_p) above the set's limit.
         """
-        if type(pose) is not _NDARRAY or pose.dtype is not _F64 or pose.shape != _SHAPE6 or not pose.flags["W"]:
-            pose = as_vector6(pose, "pose")  # (the test above: as_vector6's hot path, inlined)
-        if type(twist) is not _NDARRAY or twist.dtype is not _F64 or twist.shape != _SHAPE6 or not twist.flags["W"]:
-            twist = as_vector6(twist, "twist")
+        if type(pose) is not _NDARRAY or pose.dtype is not _F64 or pose.shape != _SHAPE6 or not pose.flags.carray:
+            pose = _vector6(pose, "pose")
+        if type(twist) is not _NDARRAY or twist.dtype is not _F64 or twist.shape != _SHAPE6 or not twist.flags.carray:
+            twist = _vector6(twist, "twist")
         m, d, q, v, a0, Mf, g, b0, chain = self._hot
-        if not closed_chain_state(pose, twist, chain):
+        if not _STATE.call(pose, twist, chain):
             check_vector(pose, 6, "pose")  # non-finite entries: let the full checker name them
             check_vector(twist, 6, "twist")
         _CRBA(m, d, q)  # data.M (= Mf), upper triangle only
         _GRAVITY(m, d, q)  # data.g (= g)
         _RNEA(m, d, q, v, a0)  # data.tau (= b0)
         out = np.empty((RESULT_ROWS, 6))
-        if not project(Mf, g, b0, chain, out):
+        if not _PROJECT.call(Mf, g, b0, chain, out):
             raise NumericalError(
                 "task-space dynamics are not finite at this state (twist or pose far out of range): "
                 f"twist = {np.asarray(twist).tolist()}",
@@ -163,7 +174,7 @@ class PinocchioDynamics:
         lazy = None
         if coriolis_matrix is None:
             lazy = lambda: self.coriolis_matrix(pose6, twist6)  # noqa: E731 - computed on first access of .C
-        fr = leg_friction_forces(self.kin.params, J_p, twist6)
+        fr = leg_friction_forces(self.kin.params, J_p, twist6) if self._friction else None
         res = TaskSpaceDynamics(
             M, out[ROW_CXD], out[ROW_G], J_p, lengths, pose6, twist6, "twist", "pinocchio", lazy, friction=fr
         )
@@ -241,16 +252,16 @@ class PinocchioDynamics:
             wrench: (6,) external ``[f; n]`` at the platform frame origin in world [N, N m].
             check_workspace: raise at a pose outside the workspace (:meth:`evaluate`).
         """
-        if type(pose) is not _NDARRAY or pose.dtype is not _F64 or pose.shape != _SHAPE6 or not pose.flags["W"]:
-            pose = as_vector6(pose, "pose")  # (the test above: as_vector6's hot path, inlined)
-        if type(twist) is not _NDARRAY or twist.dtype is not _F64 or twist.shape != _SHAPE6 or not twist.flags["W"]:
-            twist = as_vector6(twist, "twist")
+        if type(pose) is not _NDARRAY or pose.dtype is not _F64 or pose.shape != _SHAPE6 or not pose.flags.carray:
+            pose = _vector6(pose, "pose")
+        if type(twist) is not _NDARRAY or twist.dtype is not _F64 or twist.shape != _SHAPE6 or not twist.flags.carray:
+            twist = _vector6(twist, "twist")
         tau = leg_forces
-        if type(tau) is not _NDARRAY or tau.dtype is not _F64 or tau.shape != _SHAPE6 or not tau.flags["W"]:
-            tau = as_vector6(leg_forces, "leg_forces")
-        F = _ZERO6 if wrench is None else as_vector6(wrench, "wrench")
+        if type(tau) is not _NDARRAY or tau.dtype is not _F64 or tau.shape != _SHAPE6 or not tau.flags.carray:
+            tau = _vector6(leg_forces, "leg_forces")
+        F = _ZERO6 if wrench is None else _vector6(wrench, "wrench")
         m, d, q, v, a0, Mf, _, b0, chain = self._hot
-        if not closed_chain_state(pose, twist, chain):
+        if not _STATE.call(pose, twist, chain):
             check_vector(pose, 6, "pose")  # non-finite entries: let the full checker name them
             check_vector(twist, 6, "twist")
         if self._friction:  # the leg force that moves the platform is tau - F_f(l_dot)
@@ -260,7 +271,7 @@ class PinocchioDynamics:
         _CRBA(m, d, q)  # data.M (= Mf), upper triangle only
         _RNEA(m, d, q, v, a0)  # data.tau (= b0), S^T b0 = Cxd + G
         out = np.empty(6)
-        status = forward(Mf, b0, tau, F, chain, out)
+        status = _FORWARD.call(Mf, b0, tau, F, chain, out)
         if status == 1:  # non-finite force: let the full checker name it
             check_vector(tau, 6, "leg_forces")
             check_vector(F, 6, "wrench")

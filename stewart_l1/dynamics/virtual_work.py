@@ -70,7 +70,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..conventions import as_batch
 from ..exceptions import OptionError, PoseError, ShapeError, SingularPoseError
-from ..kernels.virtual_work import NONFINITE, UJOINT_SINGULAR, ZERO_LEG, vw_batch, vw_batch_parallel
+from ..kernels.virtual_work import (
+    NONFINITE,
+    NONFINITE_TERMS,
+    UJOINT_SINGULAR,
+    ZERO_LEG,
+    vw_batch,
+    vw_batch_parallel,
+)
 from ..model.kernel_constants import constants_record
 from ..model.params import PlatformParams
 from .reference import LEG_MODELS, LegModel, check_leg_model, leg_friction_forces, reference_dynamics
@@ -106,7 +113,12 @@ def kernel_constants(params: PlatformParams, leg_model: str = "exact") -> NDArra
 
 
 def _raise_status(status: NDArray) -> None:
-    bad = int(np.argmax(status != 0))
+    """Raise for the first row whose status is neither OK nor :data:`NONFINITE_TERMS`
+    (the caller checks the terms of those)."""
+    failed = (status != 0) & (status != NONFINITE_TERMS)
+    if not failed.any():
+        return
+    bad = int(np.argmax(failed))
     code = int(status[bad])
     if code == ZERO_LEG:
         raise PoseError(f"a leg has zero length (base and platform anchors coincide) at row {bad}")
@@ -171,15 +183,19 @@ def virtual_work_dynamics(
     status = np.zeros(n, dtype=np.int8)
     X, V = np.ascontiguousarray(X), np.ascontiguousarray(V)
     (vw_batch_parallel if n >= PARALLEL_MIN_BATCH else vw_batch)(X, V, consts, M, Cxd, G, J_p, lengths, status)
+    suspect = False  # (a pose whose terms' sum is not finite: the full check names the row)
     if status.any():
         _raise_status(status)
+        suspect = True
     fr = leg_friction_forces(params, J_p, V)
     if single:
         fr = None if fr is None else fr[0]
-        return TaskSpaceDynamics(
+        out = TaskSpaceDynamics(
             M[0], Cxd[0], G[0], J_p[0], lengths[0], X[0], V[0], "twist", "virtual-work", friction=fr
-        ).checked()
-    return TaskSpaceDynamics(M, Cxd, G, J_p, lengths, X, V, "twist", "virtual-work", friction=fr).checked()
+        )
+    else:
+        out = TaskSpaceDynamics(M, Cxd, G, J_p, lengths, X, V, "twist", "virtual-work", friction=fr)
+    return out.checked() if suspect else out
 
 
 def virtual_work_forward_dynamics(

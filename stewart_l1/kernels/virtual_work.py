@@ -56,6 +56,7 @@ from .rotation import rotation_entries, trig
 
 __all__ = [
     "NONFINITE",
+    "NONFINITE_TERMS",
     "OK",
     "SINGULAR_M",
     "UJOINT_SINGULAR",
@@ -76,8 +77,9 @@ __all__ = [
     "world_inertia",
 ]
 
-#: Status codes of the kernels.
-OK, ZERO_LEG, UJOINT_SINGULAR, SINGULAR_M, NONFINITE = 0, 1, 2, 3, 4
+#: Status codes of the kernels (:data:`NONFINITE_TERMS`: the batch's only, a pose whose
+#: terms may not all be finite: their sum is not).
+OK, ZERO_LEG, UJOINT_SINGULAR, SINGULAR_M, NONFINITE, NONFINITE_TERMS = 0, 1, 2, 3, 4, 5
 
 #: A leg's anchor force without the spin terms (:func:`anchor_force`).
 AnchorForce = namedtuple("AnchorForce", ["alpha", "gamma", "sa", "c_s", "c_sd", "F"])
@@ -227,6 +229,48 @@ def leg_gravity(pc, il, s):
 
 
 @kernel(inline="always")
+def _sym_rank1(a, g, r):
+    """``a + g r r^T`` on the upper triangle: ``a`` the 21 entries ``(0, 0), (0, 1),
+    ..., (5, 5)`` row by row (a tuple, values a kernel keeps in registers), ``r`` a
+    6-tuple; entry ``(i, j)`` gains ``(g r_i) r_j``."""
+    r0, r1, r2, r3, r4, r5 = r
+    g0, g1, g2, g3, g4, g5 = g * r0, g * r1, g * r2, g * r3, g * r4, g * r5
+    return (
+        a[0] + g0 * r0,
+        a[1] + g0 * r1,
+        a[2] + g0 * r2,
+        a[3] + g0 * r3,
+        a[4] + g0 * r4,
+        a[5] + g0 * r5,
+        a[6] + g1 * r1,
+        a[7] + g1 * r2,
+        a[8] + g1 * r3,
+        a[9] + g1 * r4,
+        a[10] + g1 * r5,
+        a[11] + g2 * r2,
+        a[12] + g2 * r3,
+        a[13] + g2 * r4,
+        a[14] + g2 * r5,
+        a[15] + g3 * r3,
+        a[16] + g3 * r4,
+        a[17] + g3 * r5,
+        a[18] + g4 * r4,
+        a[19] + g4 * r5,
+        a[20] + g5 * r5,
+    )
+
+
+@kernel(inline="always")
+def _store_upper(a, M):
+    """The 21 upper-triangle entries ``a`` (row by row, :func:`_sym_rank1`) into ``M`` (6, 6)."""
+    k = 0
+    for i in range(6):
+        for j in range(i, 6):
+            M[i, j] = a[k]
+            k += 1
+
+
+@kernel(inline="always")
 def _assemble(pc, R, w, leg_force_sums, alpha_sums, M, Cxd, G):
     """The platform's terms and the final sums of :func:`vw_dynamics`: ``Cxd``,
     ``G`` and ``M`` (symmetric) from the leg sums (tuples of scalars: ``R`` row
@@ -300,9 +344,8 @@ def vw_dynamics(pose, twist, cs, pc, M, Cxd, G, J_p, lengths, R, rows):
     v = (twist[0], twist[1], twist[2])
     w = (twist[3], twist[4], twist[5])
     ww = vdot(w, w)
-    for i in range(6):
-        for j in range(6):
-            M[i, j] = 0.0
+    # the legs' gamma s s^T (+ beta w w^T) sums of M: 21 upper entries in registers
+    m21 = (0.0,) * 21
     cl0 = cl1 = cl2 = ca0 = ca1 = ca2 = 0.0
     gl0 = gl1 = gl2 = ga0 = ga1 = ga2 = 0.0
     sa = sab0 = sab1 = sab2 = sabsq = 0.0
@@ -313,32 +356,24 @@ def vw_dynamics(pose, twist, cs, pc, M, Cxd, G, J_p, lengths, R, rows):
             return ZERO_LEG
         b, s, il = lg.b, lg.s, lg.il
         bx, by, bz = b
-        rows[0, 0], rows[0, 1], rows[0, 2] = s
-        rows[0, 3], rows[0, 4], rows[0, 5] = jacobian_row(b, s)
-        for i in range(6):
-            J_p[leg, i] = rows[0, i]
+        bs = jacobian_row(b, s)
+        J_p[leg, 0], J_p[leg, 1], J_p[leg, 2] = s
+        J_p[leg, 3], J_p[leg, 4], J_p[leg, 5] = bs
         lengths[leg] = lg.l
         u = point_velocity(b, v, w)
         lr = leg_rates(s, il, u)
         a0 = centripetal(b, w, ww)
         af = anchor_force(pc, il, s, lr.l_dot, lr.s_dot, a0, pc.reflected_mass[leg])
         alpha, F = af.alpha, af.F
-        for i in range(6):
-            gi = af.gamma * rows[0, i]
-            for j in range(i, 6):
-                M[i, j] += gi * rows[0, j]
+        m21 = _sym_rank1(m21, af.gamma, (s[0], s[1], s[2], bs[0], bs[1], bs[2]))
         if exact:
             a1 = (pc.ujoint_axes[leg, 0], pc.ujoint_axes[leg, 1], pc.ujoint_axes[leg, 2])
             sp = spin_terms(a1, s, il, u, lr.l_dot, lr.s_dot, a0, Ia)
             if not sp.ok:
                 return UJOINT_SINGULAR
             F = vadd(F, sp.F)
-            rows[1, 0], rows[1, 1], rows[1, 2] = sp.w
-            rows[1, 3], rows[1, 4], rows[1, 5] = vcross(b, sp.w)
-            for i in range(6):
-                gi = sp.beta * rows[1, i]
-                for j in range(i, 6):
-                    M[i, j] += gi * rows[1, j]
+            bw = vcross(b, sp.w)
+            m21 = _sym_rank1(m21, sp.beta, (sp.w[0], sp.w[1], sp.w[2], bw[0], bw[1], bw[2]))
         bF = vcross(b, F)
         cl0, cl1, cl2 = cl0 + F[0], cl1 + F[1], cl2 + F[2]
         ca0, ca1, ca2 = ca0 + bF[0], ca1 + bF[1], ca2 + bF[2]
@@ -350,6 +385,7 @@ def vw_dynamics(pose, twist, cs, pc, M, Cxd, G, J_p, lengths, R, rows):
         sabsq += alpha * vdot(b, b)
         s00, s01, s02 = s00 + alpha * bx * bx, s01 + alpha * bx * by, s02 + alpha * bx * bz
         s11, s12, s22 = s11 + alpha * by * by, s12 + alpha * by * bz, s22 + alpha * bz * bz
+    _store_upper(m21, M)
     _assemble(
         pc,
         Rt,
@@ -386,22 +422,46 @@ def vw_forward(pose, twist, tau, wrench, cs, pc, M, Cxd, G, J_p, lengths, R, row
 _vw_dynamics_inline = kernel(variant(vw_dynamics.py_func, "_inline"), inline="always")
 
 
+@kernel
+def _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi):
+    """:func:`vw_dynamics` at rows ``lo`` to ``hi - 1`` of the batch (the arguments of
+    :func:`vw_batch`; scratch of its own). One compiled loop for the serial and the
+    parallel batch: a parallel loop's body compiled in place ran about a third slower per
+    pose than this function (measured on the 2-core development machine)."""
+    pc = consts[0]
+    cs = np.empty(6)
+    R = np.empty((3, 3))
+    rows = np.empty((2, 6))
+    for k in range(lo, hi):
+        trig(poses[k], cs)
+        code = _vw_dynamics_inline(poses[k], twists[k], cs, pc, M[k], Cxd[k], G[k], J_p[k], lengths[k], R, rows)
+        if code == OK and not _finite_sum(M[k], Cxd[k], G[k], J_p[k]):
+            code = NONFINITE_TERMS
+        status[k] = code
+
+
+@kernel(inline="always")
+def _finite_sum(M, Cxd, G, J_p):
+    """The sum of every entry of one pose's terms is finite (then each entry is; a NaN
+    or inf entry makes the sum one, and so may, rarely, an overflow of finite ones)."""
+    total = 0.0
+    for i in range(6):
+        total += Cxd[i] + G[i]
+        for j in range(6):
+            total += M[i, j] + J_p[i, j]
+    return math.isfinite(total)
+
+
 def _batch(poses, twists, consts, M, Cxd, G, J_p, lengths, status):
     """:func:`vw_dynamics` at every row of ``poses`` and ``twists`` (N, 6) into
     ``M`` (N, 6, 6), ``Cxd``, ``G`` (N, 6), ``J_p`` (N, 6, 6), ``lengths`` (N, 6)
-    and the status codes ``status`` (N) (int8), chunk by chunk (scratch per chunk)."""
+    and the status codes ``status`` (N) (int8; :data:`NONFINITE_TERMS` where the
+    terms' sum is not finite), chunk by chunk (:func:`_batch_rows`)."""
     n = poses.shape[0]
     n_chunks = min(n, 64)
     for chunk in prange(n_chunks):
-        pc = consts[0]  # (read inside the parallel loop: numba cannot pass a record into it)
-        cs = np.empty(6)
-        R = np.empty((3, 3))
-        rows = np.empty((2, 6))
-        for k in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
-            trig(poses[k], cs)
-            status[k] = _vw_dynamics_inline(
-                poses[k], twists[k], cs, pc, M[k], Cxd[k], G[k], J_p[k], lengths[k], R, rows
-            )
+        lo, hi = chunk * n // n_chunks, (chunk + 1) * n // n_chunks
+        _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi)
 
 
 #: The batch on one core, and on all cores: one implementation, two compiled

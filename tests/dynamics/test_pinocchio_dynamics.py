@@ -235,3 +235,32 @@ def test_a_batch_with_a_huge_twist_raises_naming_the_row(platform, n):
     twists[n - 1] = 1e200
     with pytest.raises(NumericalError, match=f"row {n - 1}" if n > 1 else "not finite"):
         virtual_work_dynamics(platform.params, poses if n > 1 else poses[0], twists if n > 1 else twists[0])
+
+
+def test_every_input_layout_gives_the_same_terms(platform, rng):
+    """The hot path calls compiled entry points that read C-contiguous float (6,)
+    arrays only: lists, read-only, strided, integer and float32 inputs are converted
+    first and give the terms of the plain array (bit for bit, float32 up to its rounding)."""
+    dyn = platform.dynamics
+    pose = platform.params.home_pose + np.array([0.01, -0.02, 0.03, 0.05, -0.04, 0.02])
+    twist = np.array([0.1, -0.2, 0.05, 0.3, -0.1, 0.2])
+    tau = np.array([300.0, 310.0, 290.0, 305.0, 295.0, 300.0])
+    ref = dyn.evaluate(pose, twist, False)
+    acc = dyn.forward_dynamics(pose, twist, tau)
+
+    def layouts(x):
+        ro = x.copy()
+        ro.flags.writeable = False
+        strided = np.repeat(x, 2)[::2]
+        return [x.tolist(), ro, strided, np.stack([x, 2.0 * x], axis=1)[:, 0]]  # (the last: a column)
+
+    for p, t, f in zip(layouts(pose), layouts(twist), layouts(tau), strict=True):
+        got = dyn.evaluate(p, t, False)
+        for name in ("M", "Cxd", "G", "J_p", "leg_lengths", "pose", "velocity"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))
+        np.testing.assert_array_equal(dyn.forward_dynamics(p, t, f), acc)
+    # integer leg forces are exact in float; float32 poses round at 6e-8 relative: the
+    # terms move by about that (loose 1e-5 bound: the mass matrix's condition number)
+    np.testing.assert_array_equal(dyn.forward_dynamics(pose, twist, tau.astype(int)), acc)
+    got32 = dyn.evaluate(pose.astype(np.float32), twist.astype(np.float32), False)
+    np.testing.assert_allclose(got32.M, ref.M, rtol=1e-5, atol=1e-5 * np.abs(ref.M).max())

@@ -14,6 +14,7 @@ from stewart_l1.kernels.projection import (
     ROW_M,
     ROW_POSE,
     ROW_TWIST,
+    CompiledCall,
     forward,
     project,
 )
@@ -79,3 +80,24 @@ def test_non_finite_terms_are_reported(platform, rng):
     acc = np.empty(6)
     assert forward(Mf, b0, np.full(6, np.inf), np.zeros(6), kin.chain_record, acc) == 1
     assert forward(np.zeros_like(Mf), b0, np.zeros(6), np.zeros(6), kin.chain_record, acc) == 2
+
+
+def test_a_compiled_call_skips_the_dispatcher_after_its_first_call(platform, rng):
+    """``CompiledCall``: the first call through numba's dispatcher, then the entry
+    point of that specialisation, with the same results (bit for bit: the same code)."""
+    kin = platform.kinematics
+    model = platform.chain.model
+    data = model.createData()
+    pose = platform.params.home_pose + rng.uniform(-0.05, 0.05, 6)
+    st = kin.chain_state(pose, rng.normal(size=6))
+    Mf = pin.crba(model, data, st.q).copy()
+    b0 = rng.normal(size=model.nv)
+    tau, wrench = rng.normal(size=6) * 100.0, rng.normal(size=6)
+    fast = CompiledCall(forward)
+    first, second, direct = np.empty(6), np.empty(6), np.empty(6)
+    assert fast.call(Mf, b0, tau, wrench, kin.chain_record, first) == 0
+    assert fast.call != fast._first  # (the entry point from now on)
+    assert fast.call(Mf, b0, tau, wrench, kin.chain_record, second) == 0
+    assert forward(Mf, b0, tau, wrench, kin.chain_record, direct) == 0
+    np.testing.assert_array_equal(first, direct)
+    np.testing.assert_array_equal(second, direct)
