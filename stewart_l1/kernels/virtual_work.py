@@ -45,7 +45,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import prange
+from numba import prange, set_parallel_chunksize
 
 from ..conventions import UJOINT_COS2_MIN
 from ._jit import kernel, variant
@@ -456,15 +456,24 @@ def _batch(poses, twists, consts, M, Cxd, G, J_p, lengths, status):
     """:func:`vw_dynamics` at every row of ``poses`` and ``twists`` (N, 6) into
     ``M`` (N, 6, 6), ``Cxd``, ``G`` (N, 6), ``J_p`` (N, 6, 6), ``lengths`` (N, 6)
     and the status codes ``status`` (N) (int8; :data:`NONFINITE_TERMS` where the
-    terms' sum is not finite), chunk by chunk (:func:`_batch_rows`)."""
+    terms' sum is not finite), by :func:`_batch_rows`."""
+    _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, np.int64(0), np.int64(poses.shape[0]))
+
+
+def _batch_parallel(poses, twists, consts, M, Cxd, G, J_p, lengths, status):
+    """:func:`_batch` on all cores: 64 chunks of rows dealt out one at a time to the
+    threads as they come free (a thread that a busy machine deschedules does not hold
+    the others up at the end, as an equal split would)."""
     n = poses.shape[0]
     n_chunks = min(n, 64)
+    previous = set_parallel_chunksize(1)
     for chunk in prange(n_chunks):
-        lo, hi = chunk * n // n_chunks, (chunk + 1) * n // n_chunks
-        _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi)
+        lo, hi = np.int64(chunk * n // n_chunks), np.int64((chunk + 1) * n // n_chunks)
+        _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi)  # (int64: one compilation)
+    set_parallel_chunksize(previous)
 
 
-#: The batch on one core, and on all cores: one implementation, two compiled
-#: variants (the parallel one pays a thread launch per call).
+#: The batch on one core, and on all cores: one row loop (:func:`_batch_rows`), two
+#: drivers (the parallel one pays a thread launch per call).
 vw_batch = kernel(_batch)
-vw_batch_parallel = kernel(variant(_batch, "_parallel"), parallel=True)
+vw_batch_parallel = kernel(_batch_parallel, parallel=True)
