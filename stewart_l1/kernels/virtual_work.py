@@ -443,13 +443,15 @@ def _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi):
 @kernel(inline="always")
 def _finite_sum(M, Cxd, G, J_p):
     """The sum of every entry of one pose's terms is finite (then each entry is; a NaN
-    or inf entry makes the sum one, and so may, rarely, an overflow of finite ones)."""
-    total = 0.0
+    or inf entry makes the sum one, and so may, rarely, an overflow of finite ones).
+    Four independent partial sums: a single chain of 84 additions would wait on each."""
+    t0 = t1 = t2 = t3 = 0.0
     for i in range(6):
-        total += Cxd[i] + G[i]
-        for j in range(6):
-            total += M[i, j] + J_p[i, j]
-    return math.isfinite(total)
+        t0 += M[i, 0] + M[i, 1] + M[i, 2]
+        t1 += M[i, 3] + M[i, 4] + M[i, 5]
+        t2 += J_p[i, 0] + J_p[i, 1] + J_p[i, 2]
+        t3 += J_p[i, 3] + J_p[i, 4] + J_p[i, 5] + Cxd[i] + G[i]
+    return math.isfinite((t0 + t1) + (t2 + t3))
 
 
 def _batch(poses, twists, consts, M, Cxd, G, J_p, lengths, status):
