@@ -426,8 +426,8 @@ _vw_dynamics_inline = kernel(variant(vw_dynamics.py_func, "_inline"), inline="al
 def _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi):
     """:func:`vw_dynamics` at rows ``lo`` to ``hi - 1`` of the batch (the arguments of
     :func:`vw_batch`; scratch of its own). One compiled loop for the serial and the
-    parallel batch: a parallel loop's body compiled in place ran about a third slower per
-    pose than this function (measured on the 2-core development machine)."""
+    parallel batch: compiled in place in each, the inlined body made the two compile
+    for 25 s and 53 s, now 18 s and 4.5 s (``record_compilations``, a loaded 2-core machine)."""
     pc = consts[0]
     cs = np.empty(6)
     R = np.empty((3, 3))
