@@ -24,12 +24,19 @@ method), and, when it keeps state, :meth:`~Controller.reset_state` and
 :attr:`~Controller.has_kernel` and implements
 :meth:`~Controller._control_compiled`; ``compiled=False`` runs the readable
 :meth:`~Controller.control` instead (the reference: the tests hold the two
-equal to round-off).
+equal to round-off). A controller whose step is one compiled kernel on flat
+buffers can also offer that kernel to the closed loop
+(:meth:`~Controller.compiled_tick`, a :class:`CompiledTick`): the loop then runs
+its ticks and the plant's periods in one compiled driver
+(:mod:`stewart_l1.kernels.closed_loop`), the same run to round-off; a
+controller without one (``None``, the default: any controller of your own)
+keeps the Python loop.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -39,7 +46,35 @@ from ..exceptions import ControllerError
 from ._validate import as_array, check_sample_time, positive
 from .reference_model import ReferenceModel
 
-__all__ = ["Controller", "check_compiled"]
+__all__ = ["TICK_KINDS", "CompiledTick", "Controller", "check_compiled"]
+
+#: The compiled controller ticks the closed loop's driver knows (name -> its
+#: index in :func:`stewart_l1.kernels.closed_loop.controller_tick`).
+TICK_KINDS = {"l1": 0, "mrac": 1}
+
+
+@dataclass(frozen=True)
+class CompiledTick:
+    """A controller's step as a compiled kernel, for the closed loop's driver
+    (:meth:`Controller.compiled_tick`).
+
+    The kernel ``kind`` (a key of :data:`TICK_KINDS`: ``"l1"``,
+    :func:`~stewart_l1.kernels.controllers.l1_step_kernel`; ``"mrac"``,
+    :func:`~stewart_l1.kernels.controllers.mrac_step_kernel`) is called as
+    ``kernel(x, r, state, constants, u_out)`` once per tick, exactly as the
+    controller's own :meth:`Controller.step` calls it after its first tick;
+    the controller's estimates are the views of ``state`` that
+    :meth:`Controller.estimate_buffer` gives.
+
+    Attributes:
+        kind: The kernel's name.
+        state: The controller's live state buffer (flat float64; updated in place).
+        constants: Its constant buffer (flat float64).
+    """
+
+    kind: str
+    state: NDArray[np.float64]
+    constants: NDArray[np.float64]
 
 
 def check_compiled(compiled: object) -> bool:
@@ -170,6 +205,19 @@ class Controller(ABC):
             u = self.control(t, x, r)
         self._t = t
         return u
+
+    def compiled_tick(self) -> CompiledTick | None:
+        """The step as a compiled kernel on the controller's buffers
+        (:class:`CompiledTick`), valid after a first :meth:`step` since the last
+        :meth:`reset` and until the next; whoever runs it tells the controller
+        the time of its last tick (:meth:`ticked_to`). ``None`` (the default,
+        and on the readable path): the loop calls :meth:`step`."""
+        return None
+
+    def ticked_to(self, t: float) -> None:
+        """The ticks up to ``t`` [s] were run by :meth:`compiled_tick`'s kernel
+        (the next :meth:`step` is then expected at ``t + dt``)."""
+        self._t = float(t)
 
     def estimate_buffer(self) -> tuple[NDArray[np.float64], dict[str, tuple[int, tuple[int, ...]]]] | None:
         """The live estimates of :attr:`estimate_names` as one flat buffer (a

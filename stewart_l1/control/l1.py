@@ -62,7 +62,7 @@ from ..kernels.controllers import (
 )
 from . import paper_values as pv
 from ._validate import as_array, sigma_box_half_width
-from .base import Controller
+from .base import CompiledTick, Controller
 from .filter import L1ControlLaw
 from .predictor import L1Bounds, L1Estimates, L1Estimator, matched_estimates
 
@@ -277,6 +277,17 @@ class L1AdaptiveController(Controller):
             "sigma_hat": (L1_SIGMA, (6,)),
         }
         return self._state[: L1_SIGMA + 6], fields
+
+    def compiled_tick(self) -> CompiledTick | None:
+        """The compiled step for the closed loop's driver
+        (:meth:`~stewart_l1.control.base.Controller.compiled_tick`):
+        :func:`~stewart_l1.kernels.controllers.l1_step_kernel` on the state and
+        constant buffers; ``None`` on the reference path or before the first step."""
+        if not self._compiled or self.t is None:
+            return None
+        if not (self.estimator.attached_to(self._views) and self.law.attached_to(self._u_view)):
+            self._bind_state()  # (as step() does: the parts were stepped or reset on their own)
+        return CompiledTick("l1", self._state, self._const)
 
     def estimates(self) -> L1Estimates:
         """Snapshot of the current estimates (fresh arrays)."""

@@ -68,7 +68,7 @@ from ..exceptions import ControllerError
 from ..kernels.controllers import MR_CONST, MR_DELTA, MR_E, MR_F, MR_K, MR_STATE, MR_XM, mrac_step_kernel
 from . import paper_values as pv
 from ._validate import adaptation_gains, as_array, fast_vector, positive, sigma_box_half_width
-from .base import Controller
+from .base import CompiledTick, Controller
 from .l1 import DEFAULT_GAMMA
 from .predictor import matched_estimates
 from .projection import DEFAULT_EPS, Box, check_inside, projected_euler_step
@@ -296,6 +296,18 @@ class MRACController(Controller):
             "x_m": (MR_XM, (12,)),
         }
         return self._state[: MR_XM + 12], fields
+
+    def compiled_tick(self) -> CompiledTick | None:
+        """The compiled step for the closed loop's driver
+        (:meth:`~stewart_l1.control.base.Controller.compiled_tick`):
+        :func:`~stewart_l1.kernels.controllers.mrac_step_kernel` on the state and
+        constant buffers; ``None`` on the reference path or before the first step."""
+        if not self._compiled or self.t is None:
+            return None
+        v = self._views
+        if self._K is not v[0] or self._F is not v[1] or self._delta is not v[2] or self._x_m is not v[3]:
+            self._bind_state()  # (as step() does: attributes replaced from outside)
+        return CompiledTick("mrac", self._state, self._const)
 
     def gains(self) -> MRACGains:
         """Snapshot of the current gains (fresh arrays)."""

@@ -57,8 +57,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from ..control.base import Controller, check_compiled
+from ..control.base import TICK_KINDS, CompiledTick, Controller, check_compiled
 from ..exceptions import SimulationDivergenceError, SimulationSetupError
 from ..kernels._jit import preload
 from ..model.params import PlatformParams
@@ -67,7 +68,7 @@ from ._validate import count, positive
 from .actuator import Actuator, limit_report
 from .design import PAIR, DesignData, controller_default_gamma, design_data, make_controllers
 from .paired import PairedRun
-from .plant import PLANT_MODELS, PLANTS, Divergence, Plant, Stepper, control_failure
+from .plant import PLANT_MODELS, PLANTS, Divergence, Plant, Stepper, TickArgs, control_failure
 from .plant_compiled import CompiledPlant
 from .plant_pinocchio import PinocchioPlant
 from .progress import ProgressBar
@@ -89,7 +90,23 @@ __all__ = [
 
 #: The kernel modules the closed loop calls from Python: their cached
 #: specialisations are loaded before the timed loop (:func:`~stewart_l1.kernels._jit.preload`).
-LOOP_KERNELS = ("stewart_l1.kernels.plant", "stewart_l1.kernels.pinocchio_plant", "stewart_l1.kernels.controllers")
+LOOP_KERNELS = (
+    "stewart_l1.kernels.plant",
+    "stewart_l1.kernels.pinocchio_plant",
+    "stewart_l1.kernels.controllers",
+    "stewart_l1.kernels.closed_loop",
+)
+
+#: Most controller periods of one call of a compiled driver (~10 ms of wall time:
+#: the progress bar moves, and a Ctrl-C is seen, between calls).
+DRIVER_CHUNK = 2000
+
+#: The ``loop_driver`` metadata entry: who ran the periods after the first.
+LOOP_DRIVERS = {
+    True: "compiled: the controller's ticks and the plant's periods in one kernel per chunk "
+    "(stewart_l1.kernels.closed_loop; time_plant_s includes the controller's ticks)",
+    False: "python: the controller's step and the plant's calls one by one",
+}
 
 #: Largest number of controller ticks of one run (every tick is recorded, ~1.2 kB with the L1 estimates).
 MAX_TICKS = 2e6
@@ -257,6 +274,7 @@ def simulate(
     record_estimates: bool = True,
     metadata: Mapping[str, Any] | None = None,
     compiled: bool = True,
+    fused: bool = True,
 ) -> SimulationResult:
     """Run ``controller`` on the nonlinear plant along ``scenario`` (module docstring).
 
@@ -285,6 +303,11 @@ def simulate(
         compiled: Step the plant by its fused compiled calls (default), or through
             its methods (the readable reference, the same run to the bit). The
             controller keeps its own flag.
+        fused: When the controller offers its step as a compiled kernel
+            (:meth:`~stewart_l1.control.base.Controller.compiled_tick`) and the
+            stepper has a compiled driver (the compiled plant), run the periods
+            after the first in that driver (default), else call them one by
+            one from Python (the same kernels in the same order: the same run).
 
     Raises:
         SimulationSetupError: invalid duration, dt, substeps or plant.
@@ -311,12 +334,13 @@ def simulate(
     show = sys.stderr.isatty() if progress is None else bool(progress)
     bar = ProgressBar(plan.duration, show, f"{scenario.name} ")
     try:
-        wall, t_plant, t_ctrl = _drive(plan, controller, stepper, recorder, bar.update if show else None)
+        wall, t_plant, t_ctrl, driven = _drive(plan, controller, stepper, recorder, bar.update if show else None, fused)
     except Divergence as d:
         bar.close(d.at)
         meta["actuator_limits"] = _limits(model, stepper, recorder, d.n_good, plan.dt)
         raise _divergence_error(d, stepper, recorder, meta) from None
     bar.close(plan.duration)
+    meta["loop_driver"] = LOOP_DRIVERS[driven]
     meta.update(_timing(plan.duration, wall, t_plant, t_ctrl), plant_evaluations=model.evaluations)
     meta["actuator_limits"] = _limits(model, stepper, recorder, plan.n + 1, plan.dt)
     return recorder.result(meta)
@@ -340,20 +364,42 @@ def _timing(duration: float, wall: float, t_plant: float, t_ctrl: float) -> dict
 
 
 def _drive(
-    plan: RunPlan, controller: Controller, stepper: Stepper, recorder: Recorder, update: Callable[[float], None] | None
-) -> tuple[float, float, float]:
+    plan: RunPlan,
+    controller: Controller,
+    stepper: Stepper,
+    recorder: Recorder,
+    update: Callable[[float], None] | None,
+    fused: bool,
+) -> tuple[float, float, float, bool]:
     """The loop of :func:`simulate`: every sample, the controller tick and the
-    plant's period; returns the wall time, the plant's and the controller's
-    share [s]. Raises :class:`~stewart_l1.sim.plant.Divergence`."""
+    plant's period; after the first tick, when ``fused`` and both offer it,
+    the stepper's compiled driver runs them chunk by chunk
+    (:meth:`~stewart_l1.sim.plant.Stepper.run_ticks`, the same calls in the same
+    order). Returns the wall time, the plant's and the controller's share [s]
+    (the driver's chunks count as the plant's) and whether the driver ran.
+    Raises :class:`~stewart_l1.sim.plant.Divergence`."""
     clock, t_plant, t_ctrl = time.perf_counter, 0.0, 0.0
     step, sample, advance, record = controller.step, stepper.sample, stepper.advance, recorder.record_estimates
     reference = recorder.arrays["reference"].copy()  # (rows of a private copy: what the controller does to one is lost)
     n, dt = plan.n, plan.dt
+    tick: TickArgs | None = None
+    driven, k = False, 0
     wall0 = t0 = clock()
     with np.errstate(all="ignore"):
-        for k in range(n + 1):
+        while k <= n:
             t = k * dt
             x = sample(k, t)  # the sample's dynamics (RK4 stage 1) and workspace checks
+            if tick is not None:
+                driven = True
+                k, own = stepper.run_ticks(k, n, dt, tick, DRIVER_CHUNK)
+                t3 = clock()
+                t_plant += t3 - t0
+                t0 = t3
+                if update is not None:
+                    update(k * dt)
+                if own:  # (the controller kernel refused its inputs: step() raises the error)
+                    tick = None
+                continue
             t1 = clock()
             u = step(t, x, reference[k])
             t2 = clock()
@@ -369,7 +415,36 @@ def _drive(
             t0 = t3
             if update is not None:
                 update(t + dt)
-    return clock() - wall0, t_plant, t_ctrl
+            if k == 0 and fused:
+                tick = compiled_tick(controller, stepper, recorder, reference)
+            k += 1
+    return clock() - wall0, t_plant, t_ctrl, driven
+
+
+def compiled_tick(controller: Any, stepper: Stepper, recorder: Recorder, reference: NDArray) -> TickArgs | None:
+    """The controller's compiled tick (:meth:`~stewart_l1.control.base.Controller.compiled_tick`,
+    after its first step) for the stepper's driver, or ``None`` (the Python
+    loop): the stepper has no driver, the controller no compiled tick, or
+    the recorder copies its estimates attribute by attribute."""
+    fn = getattr(controller, "compiled_tick", None)
+    if not stepper.runs_ticks or not callable(fn):
+        return None
+    tick, rows = fn(), recorder.estimate_rows()
+    if not isinstance(tick, CompiledTick) or tick.kind not in TICK_KINDS or rows is None:
+        return None
+    state, consts = tick.state, tick.constants
+    for a in (state, consts):
+        if not (type(a) is np.ndarray and a.dtype == _F64 and a.ndim == 1 and a.flags.c_contiguous):
+            return None
+    if not state.flags.writeable:
+        return None
+    est, src = rows
+    at = 0
+    if src is not None:  # the recorded buffer: a slice of the state the kernel updates
+        at, rem = divmod(src.__array_interface__["data"][0] - state.__array_interface__["data"][0], 8)
+        if rem or at < 0 or at + src.size > state.size or not src.flags.c_contiguous:
+            return None
+    return TickArgs(TICK_KINDS[tick.kind], state, consts, reference, est, at, controller)
 
 
 def _divergence_error(

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -74,6 +75,7 @@ __all__ = [
     "MethodStepper",
     "Plant",
     "Stepper",
+    "TickArgs",
     "advance_failure",
     "check_sample_workspace",
     "control_failure",
@@ -147,6 +149,43 @@ class Stepper(ABC):
     @abstractmethod
     def advance(self, k: int, t: float, u: NDArray[np.float64], final: bool) -> None:
         """Leg forces from ``u``, row ``k`` of the records, and (unless ``final``) the step to ``k + 1``."""
+
+    #: Whether :meth:`run_ticks` runs the controller's compiled ticks and the
+    #: plant's periods in one compiled driver (:mod:`stewart_l1.kernels.closed_loop`).
+    runs_ticks: ClassVar[bool] = False
+
+    def run_ticks(self, k: int, n: int, dt: float, tick: TickArgs, max_ticks: int) -> tuple[int, bool]:
+        """Periods ``k, k + 1, ...`` (sample ``k`` checked by :meth:`sample`) of
+        a run of ``n + 1`` samples at the period ``dt`` [s], each the
+        controller's compiled tick (:class:`TickArgs`), its estimates' row and
+        :meth:`advance`, at most ``max_ticks`` of them. Returns the next sample
+        for :meth:`sample` (``n + 1``: the end) and whether its tick is the
+        caller's (the controller kernel refused its inputs: ``step()`` raises
+        the error). Raises :class:`Divergence` (a failed period)."""
+        raise NotImplementedError(f"{type(self).__name__} has no compiled driver")
+
+
+@dataclass(frozen=True)
+class TickArgs:
+    """A controller's compiled tick as :meth:`Stepper.run_ticks` passes it on
+    (:class:`~stewart_l1.control.base.CompiledTick` resolved for the driver kernel).
+
+    Attributes:
+        kind: Index of the kernel (:data:`~stewart_l1.control.base.TICK_KINDS`).
+        state, constants: The controller's buffers (the state updated in place).
+        ref: (n + 1, 6) reference rows.
+        est: (n + 1, m) the estimates' record (m may be 0).
+        est_at: Offset of the recorded estimates in ``state``.
+        controller: The controller (its clock is set after every chunk).
+    """
+
+    kind: int
+    state: NDArray[np.float64]
+    constants: NDArray[np.float64]
+    ref: NDArray[np.float64]
+    est: NDArray[np.float64]
+    est_at: int
+    controller: Any
 
 
 def status_error(status: int) -> Exception:

@@ -26,12 +26,13 @@ from ..conventions import check_vector, rotation_from_euler
 from ..dynamics.reference import check_leg_model
 from ..dynamics.result import TaskSpaceDynamics
 from ..kernels import layout
+from ..kernels.closed_loop import STOP_TICK, drive
 from ..kernels.plant import ADV_SAMPLE, advance, forward, rk4, sample
 from ..kernels.rotation import trig
 from ..kernels.virtual_work import NONFINITE, OK, vw_dynamics
 from ..model.params import PlatformParams
 from ..platform import Platform
-from .plant import FusedStepper, Plant, status_error, vec6
+from .plant import FusedStepper, Plant, TickArgs, status_error, vec6
 
 if TYPE_CHECKING:
     from .actuator import Actuator
@@ -77,6 +78,30 @@ class CompiledStepper(FusedStepper):
         status = sample(self.state[0], self.state[1], self.consts, self.dyn, self.scratch)
         self.plant.evaluations += 1
         return ADV_SAMPLE + status if status else 0
+
+    runs_ticks = True
+
+    def run_ticks(self, k: int, n: int, dt: float, tick: TickArgs, max_ticks: int) -> tuple[int, bool]:
+        """:meth:`~stewart_l1.sim.plant.Stepper.run_ticks` by
+        :func:`~stewart_l1.kernels.closed_loop.drive` (one call per chunk;
+        :meth:`advance`'s bookkeeping for its periods)."""
+        x, u = self.x.copy(), np.empty(6)
+        det = np.array([self.det_prev])
+        k1, code, s = drive(
+            k, n, max_ticks, dt, self.h, self.substeps, self.check, self.every, det, tick.kind, tick.est_at,
+            tick.state, tick.constants, x, u, tick.ref, tick.est, self.consts, self.dyn, self.rec, self.scratch,
+        )  # fmt: skip
+        done = k1 + 1 if code >= ADV_SAMPLE else k1  # (a failed next sample: its period is done)
+        self.plant.evaluations += self.evals_per_period * (min(done, n) - k)  # (the final period has no RK4)
+        self.det_prev = float(det[0])
+        self.x = x
+        self.next_code = max(code, 0)
+        if code != STOP_TICK or k1 > k:  # (a refused first tick: the controller was not stepped)
+            tick.controller.ticked_to((k1 if code > 0 else k1 - 1) * dt)
+        if code > 0:
+            self.failed_period(code, s, u, k1 * dt, k1)  # (raises, but for a failed next sample)
+            return k1 + 1, False
+        return k1, code == STOP_TICK
 
     def advance(self, k: int, t: float, u: NDArray[np.float64], final: bool) -> None:
         x_next = np.empty(12)

@@ -100,6 +100,17 @@ class Recorder:
         for name, arr in self._rows:
             arr[k] = getattr(self.controller, name)
 
+    def estimate_rows(self) -> tuple[NDArray[np.float64], NDArray[np.float64] | None] | None:
+        """The estimates' record for a compiled driver that writes row ``k`` as
+        :meth:`record_estimates` does: ``(rows, m)`` block and the flat buffer
+        it copies per tick (``(rows, 0)`` and ``None`` when nothing is
+        recorded); ``None`` when the estimates are copied attribute by attribute."""
+        if self._buffer is not None:
+            return self._est_block, self._buffer[0]
+        if not self._names:
+            return np.empty((self.t.size, 0)), None
+        return None
+
     def result(self, metadata: dict[str, Any], n: int | None = None) -> SimulationResult:
         """The run as a :class:`SimulationResult` (its first ``n`` samples: copies)."""
         if n is None:
