@@ -25,6 +25,11 @@ updates the progress bar and sees a Ctrl-C between chunks), at the first
 failure (the code of :func:`~.plant.advance`, which Python turns into the
 same divergence as its own loop), and before a sample Python must check.
 
+On the Pinocchio plant, whose RK4 stages call Pinocchio from Python, the
+period's compiled part is one call, :func:`pinocchio_tick`: the controller's
+tick on the sample and the leg forces and records of
+:func:`~.pinocchio_plant.leg_forces_and_records`.
+
 Kinds of controller tick: :data:`TICK_L1`, :data:`TICK_MRAC` (the names of
 :data:`stewart_l1.control.base.TICK_KINDS`).
 """
@@ -33,9 +38,10 @@ from __future__ import annotations
 
 from ._jit import kernel
 from .controllers import l1_step_kernel, mrac_step_kernel
+from .pinocchio_plant import leg_forces_and_records
 from .plant import advance
 
-__all__ = ["STOP_SAMPLE", "STOP_TICK", "TICK_L1", "TICK_MRAC", "controller_tick", "drive"]
+__all__ = ["STOP_SAMPLE", "STOP_TICK", "TICK_L1", "TICK_MRAC", "controller_tick", "drive", "pinocchio_tick"]
 
 #: Controller-tick kinds (the index of the kernel :func:`controller_tick` runs).
 TICK_L1, TICK_MRAC = 0, 1
@@ -104,3 +110,15 @@ def drive(k0, n, max_ticks, dt, h, substeps, check, every, det_prev, kind, est_a
         if code:
             return k, code, s
     return last + 1, STOP_SAMPLE, 0
+
+
+@kernel
+def pinocchio_tick(k, kind, est_at, st, c, u, ref, est, period, p, ch, rec):
+    """The compiled part of period ``k`` on the Pinocchio plant: the
+    controller's tick (:func:`controller_tick`) on the sampled state ``x`` of
+    the plant record ``p``, then :func:`~.pinocchio_plant.leg_forces_and_records`
+    (``period`` [s], the chain record ``ch``, the records ``rec``). ``STOP_TICK``
+    when the controller kernel refused its inputs, else that function's code."""
+    if not controller_tick(kind, k, p[0].x[:], ref[k], st, c, u, est, est_at):
+        return STOP_TICK
+    return leg_forces_and_records(k, u, period, p, ch, rec)

@@ -182,11 +182,13 @@ def chain_dtype(nq: int, nv: int, n_pairs: int) -> np.dtype:
 
 
 @cache
-def pinocchio_plant_dtype(nq: int, nv: int, n_pairs: int) -> np.dtype:
+def pinocchio_plant_dtype() -> np.dtype:
     """The layout ``PINOCCHIO_PLANT`` of :mod:`stewart_l1.kernels.pinocchio_plant`:
-    the fields of :func:`chain_dtype` (the closed-chain state of the current
-    RK4 stage), the workspace-screen limits, the disturbance, the
-    actuators and their limits of :data:`CONSTANTS`, and the RK4 scratch. One record per plant."""
+    the workspace-screen limits, the disturbance, the actuators and their
+    limits of :data:`CONSTANTS`, and the RK4 scratch. One record per plant,
+    beside a ``CHAIN`` record of its own (:func:`chain_dtype`: the
+    closed-chain state of the current RK4 stage; the same record type as the
+    kinematics', so the chain kernels are compiled once for both)."""
     plant = [
         # workspace screen and disturbance (as CONSTANTS)
         ("home_directions", _F8, (6, 3)),
@@ -213,34 +215,31 @@ def pinocchio_plant_dtype(nq: int, nv: int, n_pairs: int) -> np.dtype:
         ("limit_stats", _F8, (5, 6)),  # per leg, the run so far (kernels.plant.LIMIT_STATS rows)
         # RK4
         ("state", _F8, (2, 6)),  # pose and rates at the start of the step
+        ("x", _F8, (12,)),  # the same, flat: the sampled state a controller tick reads
         ("stage_rates", _F8, (4, 6)),  # the rates of stages 1-4 (stage 1: the state's)
         ("k", _F8, (4, 6)),  # the stage accelerations d/dt Xdot_e
         ("stage_pose", _F8, (6,)),
         ("stage_twist", _F8, (6,)),
+        ("cs", _F8, (6,)),  # cosines and sines of the stage's (the sample's) angles
         ("rhs", _F8, (6,)),  # J_p^T tau + F - S^T b0, then the world-twist acceleration
         ("tau", _F8, (6,)),  # leg forces held over the period [N]
         ("out", _F8, (2, 6)),  # the RK4 result: pose, rates
         ("lu", _F8, (6, 6)),  # LU factors (leg-force map, workspace screen)
+        ("L", _F8, (6, 6)),  # scratch of the leg-force map
         ("perm", np.int64, (6,)),  # their row permutation
         ("x6", _F8, (6,)),  # a solve's vector
         # the sample (the state at the start of the step)
         ("inside", np.bool_),  # the workspace screen passed
         ("det", _F8),  # det(J_p)
     ]
-    # (the chain fields last: not a prefix extension of CHAIN, so numba compiles its own code for it)
-    return np.dtype(plant + _chain_fields(nq, nv, n_pairs), align=True)
+    return np.dtype(plant, align=True)
 
 
-def pinocchio_plant(chain_record: NDArray, consts: NDArray) -> NDArray:
-    """A fresh (1,) ``PINOCCHIO_PLANT`` record with the constants of the
-    ``CHAIN`` record ``chain_record`` and the screen limits, disturbance and
-    actuators of the :data:`CONSTANTS` record ``consts``."""
-    c = chain_record.dtype
-    nq, nv, n_pairs = c["q"].shape[0], c["S"].shape[0], c["mass_pairs"].shape[0]
-    out = np.zeros(1, dtype=pinocchio_plant_dtype(nq, nv, n_pairs))
+def pinocchio_plant(consts: NDArray) -> NDArray:
+    """A fresh (1,) ``PINOCCHIO_PLANT`` record with the screen limits,
+    disturbance and actuators of the :data:`CONSTANTS` record ``consts``."""
+    out = np.zeros(1, dtype=pinocchio_plant_dtype())
     r = out[0]
-    for name in ("base_anchors", "platform_anchors", "ujoint_rotations", "idx_q", "idx_v", "mass_pairs"):
-        r[name] = chain_record[0][name]
     for name in ("home_directions", "z_min", "leg_length_min", "leg_length_max", "cos_tilt_min", "condition_max"):
         r[name] = consts[0][name]
     for name in ("wrench_on", "wrench_off", "wrench", "actuator_on", "actuator_gain", "actuator_time_constant"):

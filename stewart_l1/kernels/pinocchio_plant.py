@@ -23,7 +23,9 @@ The arithmetic is that of the readable path (``PinocchioDynamics.evaluate``
 and :func:`~.plant.rates_accel`, the classical RK4 of
 :func:`~.plant.advance`), in the same order. Argument ``p``: a (1,)
 ``PINOCCHIO_PLANT`` record (:func:`~.layout.pinocchio_plant_dtype`); codes:
-those of :func:`~.plant.advance`.
+those of :func:`~.plant.advance`. Argument ``ch``: the plant's own (1,)
+``CHAIN`` record (:func:`~.layout.chain_dtype`, the type of the kinematics':
+the closed-chain state of the current stage, and the projection's scratch).
 """
 
 from __future__ import annotations
@@ -54,74 +56,76 @@ __all__ = ["leg_forces_and_records", "stage", "start"]
 
 
 @kernel
-def _state_finite(w):
-    """Whether the closed-chain state in ``w`` is finite (a zero-length leg or
-    a universal joint at ``cos q2 = 0`` makes it infinite or NaN)."""
+def _state_finite(c):
+    """Whether the closed-chain state in the chain record ``c`` is finite (a
+    zero-length leg or a universal joint at ``cos q2 = 0`` makes it infinite or NaN)."""
     acc = 0.0
-    for i in range(w.q.shape[0]):
-        acc += w.q[i]
-    for i in range(w.v.shape[0]):
-        acc += w.v[i] + w.drift[i]
+    for i in range(c.q.shape[0]):
+        acc += c.q[i]
+    for i in range(c.v.shape[0]):
+        acc += c.v[i] + c.drift[i]
         for j in range(6):
-            acc += w.S[i, j]
+            acc += c.S[i, j]
     return math.isfinite(acc)
 
 
 @kernel
-def start(pose, rates, p):
+def start(pose, rates, p, ch):
     """The state ``(pose, rates)`` [m, rad, rad/s] as the start of an RK4
-    step: ``state``, stage 1's rates, the twist ``T rates``, the closed-chain
-    state, the workspace screen verdict ``inside`` and ``det(J_p)``. False when
-    the state or its closed-chain state is not finite (or a leg has zero
-    length)."""
-    w = p[0]
+    step: ``state`` (and ``x``), stage 1's rates, the twist ``T rates``, the
+    closed-chain state (in ``ch``), the workspace screen verdict ``inside``
+    and ``det(J_p)``. False when the state or its closed-chain state is not
+    finite (or a leg has zero length)."""
+    w, c = p[0], ch[0]
     for i in range(6):
         w.state[0, i] = pose[i]
         w.state[1, i] = rates[i]
+        w.x[i] = pose[i]
+        w.x[6 + i] = rates[i]
         w.stage_rates[0, i] = rates[i]
     trig(pose, w.cs)
     twist_from_rates(w.cs, rates, w.stage_twist)
-    # (array slices, not the records' nested arrays: one compiled closed_chain_state for both calls)
-    if not closed_chain_state(w.state[0], w.stage_twist[:], p) or not _state_finite(w):
+    # (array slices, not the records' nested arrays: one compiled closed_chain_state for every call)
+    if not closed_chain_state(w.state[0], w.stage_twist[:], ch) or not _state_finite(c):
         w.inside = False
         return False
     for i in range(6):
-        if not w.lengths[i] > 0.0:
+        if not c.lengths[i] > 0.0:
             w.inside = False
             return False
-    w.inside, w.det = screen_and_det(pose[2], w.lengths, w.J_p, w, w)
+    w.inside, w.det = screen_and_det(pose[2], c.lengths, c.J_p, w, w)
     return True
 
 
 @kernel
-def leg_forces_and_records(k, u, period, p, rec):
-    """At the sample in ``p`` (after :func:`start`): the leg forces ``tau =
-    (J_p T)^-T u`` held over the period of ``period`` [s] (through the
+def leg_forces_and_records(k, u, period, p, ch, rec):
+    """At the sample in ``p`` and ``ch`` (after :func:`start`): the leg forces
+    ``tau = (J_p T)^-T u`` held over the period of ``period`` [s] (through the
     actuators when the record has them, :func:`~.plant.actuate`, within the
     actuator limits, :func:`~.plant.limit_leg_forces`, as in
     :func:`~.plant.advance`), and row ``k`` of the records ``rec`` (8, n, 6)
     (pose, rates, twist, -, -, u, tau, leg lengths). A code."""
-    w = p[0]
+    w, c = p[0], ch[0]
     for i in range(6):
         if not math.isfinite(u[i]):
             return ADV_CONTROL
-    if not commanded_leg_forces(k == 0, period, w, w.J_p, w.twist, u, w, w.tau):
+    if not commanded_leg_forces(k == 0, period, w, c.J_p, c.twist, u, w, w.tau):
         return ADV_LEG_FORCES
-    record_row(rec, k, w.state[0], w.state[1], w.twist, u, w.tau, w.lengths)
+    record_row(rec, k, w.state[0], w.state[1], c.twist, u, w.tau, c.lengths)
     return ADV_OK
 
 
 @kernel
-def _acceleration(s, t, Mf_upper, b0, p):
+def _acceleration(s, t, Mf_upper, b0, p, ch):
     """``k[s] = T^-1 (a - Tdot Xdot_e)``, ``a = M^-1 (J_p^T tau + F(t) - S^T b0)``
-    at the closed-chain state in ``p``; a dynamics status."""
-    w = p[0]
-    mass_matrix(Mf_upper, p)
+    at the closed-chain state in ``ch``; a dynamics status."""
+    w, c = p[0], ch[0]
+    mass_matrix(Mf_upper, ch)
     rhs = w.rhs
     for a in range(6):
         rhs[a] = wrench_at(w, t, a)
-    subtract_friction(w, w.J_p, w.stage_twist, rhs)  # less the legs' friction J_p^T F_f(l_dot)
-    if not tree_forward_accel(w.S, b0, w.J_p, w.tau, w.M, w.L, rhs):
+    subtract_friction(w, c.J_p, w.stage_twist, rhs)  # less the legs' friction J_p^T F_f(l_dot)
+    if not tree_forward_accel(c.S, b0, c.J_p, w.tau, c.M, c.L, rhs):
         return SINGULAR_M
     rates_dot_from_accel(w.cs, w.stage_rates[s], rhs)
     for a in range(6):
@@ -132,17 +136,17 @@ def _acceleration(s, t, Mf_upper, b0, p):
 
 
 @kernel
-def stage(s, t, h, Mf_upper, b0, p):
+def stage(s, t, h, Mf_upper, b0, p, ch):
     """Finish RK4 stage ``s`` (0-3) of the step from ``state`` at ``t`` [s]
     over ``h`` [s], with ``M_f`` (upper triangle) and ``b0`` from Pinocchio at
-    the stage's closed-chain state in ``p``; then prepare stage ``s + 1``, or,
+    the stage's closed-chain state in ``ch``; then prepare stage ``s + 1``, or,
     after the last, write the new pose and rates into ``out`` and
     :func:`start` the next step there. A code (``ADV_SAMPLE + status`` when the
     new state's closed-chain state fails: the next sample's failure)."""
     w = p[0]
     hh = 0.5 * h
     ts = t if s == 0 else (t + hh if s < 3 else t + h)
-    status = _acceleration(s, ts, Mf_upper, b0, p)
+    status = _acceleration(s, ts, Mf_upper, b0, p, ch)
     if status:
         return ADV_STAGE + status
     pose, rates = w.state[0], w.state[1]
@@ -150,7 +154,7 @@ def stage(s, t, h, Mf_upper, b0, p):
         rk4_stage_state(pose, rates, w.k[s], w.stage_rates[s], h if s == 2 else hh, w.stage_pose, w.stage_rates[s + 1])
         trig(w.stage_pose, w.cs)
         twist_from_rates(w.cs, w.stage_rates[s + 1], w.stage_twist)
-        if not closed_chain_state(w.stage_pose[:], w.stage_twist[:], p) or not _state_finite(w):
+        if not closed_chain_state(w.stage_pose[:], w.stage_twist[:], ch) or not _state_finite(ch[0]):
             return ADV_STAGE + NONFINITE
         return ADV_OK
     v, out = w.stage_rates, w.out
@@ -158,6 +162,6 @@ def stage(s, t, h, Mf_upper, b0, p):
     verdict = step_verdict(out)
     if verdict != ADV_OK:
         return verdict
-    if not start(out[0], out[1], p):
+    if not start(out[0], out[1], p, ch):
         return ADV_SAMPLE + NONFINITE
     return ADV_OK

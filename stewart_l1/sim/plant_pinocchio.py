@@ -27,10 +27,11 @@ from ..conventions import check_vector
 from ..dynamics.result import TaskSpaceDynamics
 from ..exceptions import NumericalError
 from ..kernels import layout
+from ..kernels.closed_loop import STOP_TICK, pinocchio_tick
 from ..kernels.pinocchio_plant import leg_forces_and_records, stage, start
 from ..kernels.plant import ADV_SAMPLE, ADV_STAGE
 from ..kernels.virtual_work import NONFINITE
-from .plant import FusedStepper, Plant, advance_failure, status_error
+from .plant import FusedStepper, Plant, TickArgs, advance_failure, status_error
 
 if TYPE_CHECKING:
     from ..platform import Platform
@@ -49,12 +50,15 @@ class PinocchioStepper(FusedStepper):
     one compiled call for the leg forces (through the actuators, if any) and
     the records, and :meth:`PinocchioPlant.steps` (the next sample's
     closed-chain state, screen and ``det(J_p)`` come with the last stage).
-    Same arithmetic as :meth:`PinocchioPlant.rk4_step`."""
+    Same arithmetic as :meth:`PinocchioPlant.rk4_step`. With a controller's
+    compiled tick (:meth:`run_ticks`), the tick joins the first call."""
+
+    runs_ticks = True
 
     def __init__(self, plant: PinocchioPlant, rec, pose, rates, h, substeps, check_workspace, every):
-        self.p = plant.record
+        self.p, self.ch = plant.record, plant.chain
         views = plant.views
-        self._x = views["state"].reshape(12)
+        self._x = views["x"]
         self._start = (np.array(pose, dtype=float), np.array(rates, dtype=float))
         screen = (self.p["inside"], self.p["det"], views["lengths"], views["J_p"])  # ((1,) views, then plain views)
         super().__init__(plant, rec, h, substeps, check_workspace, every, views["state"], views["out"], screen)
@@ -62,10 +66,10 @@ class PinocchioStepper(FusedStepper):
         self.limit_stats = self.p[0]["limit_stats"]
 
     def first_sample(self) -> int:
-        return 0 if start(self._start[0], self._start[1], self.p) else ADV_SAMPLE + NONFINITE
+        return 0 if start(self._start[0], self._start[1], self.p, self.ch) else ADV_SAMPLE + NONFINITE
 
     def advance(self, k: int, t: float, u: NDArray[np.float64], final: bool) -> None:
-        code = leg_forces_and_records(k, u, self.h * self.substeps, self.p, self.rec)
+        code = leg_forces_and_records(k, u, self.h * self.substeps, self.p, self.ch, self.rec)
         if code:
             raise advance_failure(code, None, u, t, k, self.h, 0, 0.0)
         if final:
@@ -75,6 +79,44 @@ class PinocchioStepper(FusedStepper):
             self.failed_period(code, s, u, t, k)
         self.next_code = code
         self.x = self._x.copy()
+
+    def run_ticks(self, k: int, n: int, dt: float, tick: TickArgs, max_ticks: int) -> tuple[int, bool]:
+        """:meth:`~stewart_l1.sim.plant.Stepper.run_ticks`: per period the
+        checks of :meth:`sample`, one compiled call for the controller's tick,
+        its estimates' row, the leg forces and the records
+        (:func:`~stewart_l1.kernels.closed_loop.pinocchio_tick`), then
+        :meth:`PinocchioPlant.steps` (the same calls as :meth:`advance`)."""
+        inside, det_view, every, check = self._inside, self._det, self.every, self.check
+        steps, h, substeps, ctrl = self.plant.steps, self.h, self.substeps, tick.controller
+        u = np.empty(6)
+        args = (tick.kind, tick.est_at, tick.state, tick.constants, u, tick.ref, tick.est, h * substeps, self.p)
+        args2 = (self.ch, self.rec)
+        last, ticked = min(n, k + max_ticks - 1), k - 1
+        try:
+            for j in range(k, last + 1):
+                if j > k and check:
+                    det = float(det_view[0])
+                    if not inside[0] or j % every == 0 or det * self.det_prev < 0.0:
+                        return j, False  # (sample() checks it, or raises the crossing)
+                    self.det_prev = det
+                code = pinocchio_tick(j, *args, *args2)
+                if code == STOP_TICK:
+                    return j, True
+                ticked = j
+                if code:
+                    raise advance_failure(code, None, u, j * dt, j, h, 0, 0.0)
+                if j == n:
+                    return n + 1, False
+                code, s = steps(j * dt, h, substeps)
+                if code:
+                    self.failed_period(code, s, u, j * dt, j)  # (raises, but for a failed next sample)
+                    self.next_code = code
+                    return j + 1, False
+            return last + 1, False
+        finally:
+            self.x = self._x.copy()
+            if ticked >= k:
+                ctrl.ticked_to(ticked * dt)
 
 
 class PinocchioPlant(Plant):
@@ -102,9 +144,11 @@ class PinocchioPlant(Plant):
         # the fused RK4 stages: their record, Pinocchio data, and plain views
         self.model = platform.chain.model
         self.data = self.model.createData()
-        self.record = layout.pinocchio_plant(platform.kinematics.chain_record, self.constants)
-        r = self.record[0]
-        self.views = {name: r[name] for name in ("q", "v", "drift", "tau", "out", "state", "lengths", "J_p")}
+        self.record = layout.pinocchio_plant(self.constants)
+        self.chain = platform.kinematics.chain_record.copy()  # (its own, of the kinematics' record type)
+        r, c = self.record[0], self.chain[0]
+        self.views = {name: r[name] for name in ("tau", "out", "state", "x")}
+        self.views.update({name: c[name] for name in ("q", "v", "drift", "lengths", "J_p")})
 
     @property
     def platform(self) -> Platform:
@@ -139,7 +183,7 @@ class PinocchioPlant(Plant):
                 acceleration is not finite.
             numpy.linalg.LinAlgError: a stage's mass matrix is not positive definite.
         """
-        if not start(_f64(pose), _f64(rates), self.record):
+        if not start(_f64(pose), _f64(rates), self.record, self.chain):
             raise NumericalError("the state or its closed-chain state is not finite", "pose, rates")
         self.views["tau"][:] = tau
         code, _ = self.steps(float(t), float(h), 1)
@@ -156,7 +200,7 @@ class PinocchioPlant(Plant):
         code of the first failure (0: none; then ``record``'s ``out`` holds
         the last step's pose and rates) and the step it happened in, and
         counts the evaluations."""
-        m, d, p = self.model, self.data, self.record
+        m, d, p, ch = self.model, self.data, self.record, self.chain
         q, v, a0 = self.views["q"], self.views["v"], self.views["drift"]
         Mf, b0 = d.M, d.tau
         crba, rnea = pin.crba, pin.rnea
@@ -166,7 +210,7 @@ class PinocchioPlant(Plant):
             for s in range(4):
                 crba(m, d, q)  # data.M: upper triangle
                 rnea(m, d, q, v, a0)  # data.tau = b0
-                code = stage(s, tj, h, Mf, b0, p)
+                code = stage(s, tj, h, Mf, b0, p, ch)
                 if code:
                     self.evaluations += s + 1
                     if code >= ADV_SAMPLE and j < n - 1:  # the next step's first stage failed
