@@ -31,6 +31,10 @@ the closed-chain state of the current stage, and the projection's scratch).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
+
+import numba
 
 from ._jit import kernel
 from .chain_state import closed_chain_state
@@ -52,7 +56,20 @@ from .projection import mass_matrix, tree_forward_accel
 from .rotation import rates_dot_from_accel, trig, twist_from_rates
 from .virtual_work import NONFINITE, SINGULAR_M, subtract_friction
 
-__all__ = ["leg_forces_and_records", "stage", "start"]
+__all__ = ["entry_point", "leg_forces_and_records", "stage", "start"]
+
+
+def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled entry point of the kernel ``dispatcher`` for the types of
+    ``args`` (compiled, or loaded from the cache, now if need be). A call
+    through it skips numba's type dispatch (a third of the ~0.6 us a call
+    with record arguments costs from Python): for a hot loop that passes
+    arguments of exactly those types every time (the same arrays and records,
+    Python ints and floats)."""
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig not in dispatcher.overloads:
+        dispatcher.compile(sig)
+    return dispatcher.overloads[sig].entry_point
 
 
 @kernel

@@ -17,6 +17,7 @@ the tests hold the two equal).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -28,7 +29,7 @@ from ..dynamics.result import TaskSpaceDynamics
 from ..exceptions import NumericalError
 from ..kernels import layout
 from ..kernels.closed_loop import STOP_TICK, pinocchio_tick
-from ..kernels.pinocchio_plant import leg_forces_and_records, stage, start
+from ..kernels.pinocchio_plant import entry_point, leg_forces_and_records, stage, start
 from ..kernels.plant import ADV_SAMPLE, ADV_STAGE
 from ..kernels.virtual_work import NONFINITE
 from .plant import FusedStepper, Plant, TickArgs, advance_failure, status_error
@@ -91,6 +92,7 @@ class PinocchioStepper(FusedStepper):
         u = np.empty(6)
         args = (tick.kind, tick.est_at, tick.state, tick.constants, u, tick.ref, tick.est, h * substeps, self.p)
         args2 = (self.ch, self.rec)
+        call = entry_point(pinocchio_tick, k, *args, *args2)
         last, ticked = min(n, k + max_ticks - 1), k - 1
         try:
             for j in range(k, last + 1):
@@ -99,7 +101,7 @@ class PinocchioStepper(FusedStepper):
                     if not inside[0] or j % every == 0 or det * self.det_prev < 0.0:
                         return j, False  # (sample() checks it, or raises the crossing)
                     self.det_prev = det
-                code = pinocchio_tick(j, *args, *args2)
+                code = call(j, *args, *args2)
                 if code == STOP_TICK:
                     return j, True
                 ticked = j
@@ -149,6 +151,7 @@ class PinocchioPlant(Plant):
         r, c = self.record[0], self.chain[0]
         self.views = {name: r[name] for name in ("tau", "out", "state", "x")}
         self.views.update({name: c[name] for name in ("q", "v", "drift", "lengths", "J_p")})
+        self._stage: Callable[..., int] | None = None  # (stage()'s entry point, on first use)
 
     @property
     def platform(self) -> Platform:
@@ -204,13 +207,16 @@ class PinocchioPlant(Plant):
         q, v, a0 = self.views["q"], self.views["v"], self.views["drift"]
         Mf, b0 = d.M, d.tau
         crba, rnea = pin.crba, pin.rnea
+        if self._stage is None:
+            self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, b0, p, ch)
+        call = self._stage
         code = 0
         for j in range(n):
             tj = t + j * h
             for s in range(4):
                 crba(m, d, q)  # data.M: upper triangle
                 rnea(m, d, q, v, a0)  # data.tau = b0
-                code = stage(s, tj, h, Mf, b0, p, ch)
+                code = call(s, tj, h, Mf, b0, p, ch)
                 if code:
                     self.evaluations += s + 1
                     if code >= ADV_SAMPLE and j < n - 1:  # the next step's first stage failed
