@@ -35,6 +35,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numba
+import numpy as np
 
 from ._jit import kernel
 from .chain_state import closed_chain_state
@@ -59,6 +60,17 @@ from .virtual_work import NONFINITE, SINGULAR_M, subtract_friction
 __all__ = ["entry_point", "leg_forces_and_records", "stage", "start"]
 
 
+def _type_key(a: Any) -> tuple:
+    """What numba's type of the argument ``a`` depends on (cheap to find)."""
+    if isinstance(a, np.ndarray):
+        f = a.flags
+        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    return (type(a),)
+
+
+_ENTRY_POINTS: dict[tuple, Callable[..., Any]] = {}
+
+
 def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
     """The compiled entry point of the kernel ``dispatcher`` for the types of
     ``args`` (compiled, or loaded from the cache, now if need be). A call
@@ -66,10 +78,14 @@ def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
     with record arguments costs from Python): for a hot loop that passes
     arguments of exactly those types every time (the same arrays and records,
     Python ints and floats)."""
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig not in dispatcher.overloads:
-        dispatcher.compile(sig)
-    return dispatcher.overloads[sig].entry_point
+    key = (id(dispatcher), *(_type_key(a) for a in args))
+    call = _ENTRY_POINTS.get(key)
+    if call is None:  # (numba.typeof of a record array takes milliseconds: once per argument types)
+        sig = tuple(numba.typeof(a) for a in args)
+        if sig not in dispatcher.overloads:
+            dispatcher.compile(sig)
+        call = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
+    return call
 
 
 @kernel

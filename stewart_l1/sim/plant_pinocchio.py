@@ -65,6 +65,7 @@ class PinocchioStepper(FusedStepper):
         super().__init__(plant, rec, h, substeps, check_workspace, every, views["state"], views["out"], screen)
         self.x = np.concatenate(self._start)
         self.limit_stats = self.p[0]["limit_stats"]
+        self._tick_call: Callable[..., int] | None = None
 
     def first_sample(self) -> int:
         return 0 if start(self._start[0], self._start[1], self.p, self.ch) else ADV_SAMPLE + NONFINITE
@@ -92,7 +93,9 @@ class PinocchioStepper(FusedStepper):
         u = np.empty(6)
         args = (tick.kind, tick.est_at, tick.state, tick.constants, u, tick.ref, tick.est, h * substeps, self.p)
         args2 = (self.ch, self.rec)
-        call = entry_point(pinocchio_tick, k, *args, *args2)
+        if self._tick_call is None:  # (once per run: the types of a record are slow to find)
+            self._tick_call = entry_point(pinocchio_tick, k, *args, *args2)
+        call = self._tick_call
         last, ticked = min(n, k + max_ticks - 1), k - 1
         try:
             for j in range(k, last + 1):
