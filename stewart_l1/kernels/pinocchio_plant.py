@@ -31,11 +31,6 @@ the closed-chain state of the current stage, and the projection's scratch).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any
-
-import numba
-import numpy as np
 
 from ._jit import kernel
 from .chain_state import closed_chain_state
@@ -57,35 +52,7 @@ from .projection import mass_matrix, tree_forward_accel
 from .rotation import rates_dot_from_accel, trig, twist_from_rates
 from .virtual_work import NONFINITE, SINGULAR_M, subtract_friction
 
-__all__ = ["entry_point", "leg_forces_and_records", "stage", "start"]
-
-
-def _type_key(a: Any) -> tuple:
-    """What numba's type of the argument ``a`` depends on (cheap to find)."""
-    if isinstance(a, np.ndarray):
-        f = a.flags
-        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
-    return (type(a),)
-
-
-_ENTRY_POINTS: dict[tuple, Callable[..., Any]] = {}
-
-
-def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
-    """The compiled entry point of the kernel ``dispatcher`` for the types of
-    ``args`` (compiled, or loaded from the cache, now if need be). A call
-    through it skips numba's type dispatch (a third of the ~0.6 us a call
-    with record arguments costs from Python): for a hot loop that passes
-    arguments of exactly those types every time (the same arrays and records,
-    Python ints and floats)."""
-    key = (id(dispatcher), *(_type_key(a) for a in args))
-    call = _ENTRY_POINTS.get(key)
-    if call is None:  # (numba.typeof of a record array takes milliseconds: once per argument types)
-        sig = tuple(numba.typeof(a) for a in args)
-        if sig not in dispatcher.overloads:
-            dispatcher.compile(sig)
-        call = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
-    return call
+__all__ = ["leg_forces_and_records", "stage", "start"]
 
 
 @kernel

@@ -17,6 +17,7 @@ sample's dynamics, workspace screen and ``det(J_p)``; the methods of the
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..dynamics.reference import check_leg_model
 from ..dynamics.result import TaskSpaceDynamics
 from ..kernels import layout
 from ..kernels.closed_loop import STOP_TICK, drive
-from ..kernels.plant import ADV_SAMPLE, advance, forward, rk4, sample
+from ..kernels.plant import ADV_SAMPLE, advance, entry_point, forward, rk4, sample
 from ..kernels.rotation import trig
 from ..kernels.virtual_work import NONFINITE, OK, vw_dynamics
 from ..model.params import PlatformParams
@@ -73,6 +74,7 @@ class CompiledStepper(FusedStepper):
         super().__init__(plant, rec, h, substeps, check_workspace, every, state, w["out"], screen)
         self.evals_per_period = 4 * substeps
         self.limit_stats = w["limit_stats"]
+        self._drive: Callable[..., tuple[int, int, int]] | None = None
 
     def first_sample(self) -> int:
         status = sample(self.state[0], self.state[1], self.consts, self.dyn, self.scratch)
@@ -87,10 +89,14 @@ class CompiledStepper(FusedStepper):
         :meth:`advance`'s bookkeeping for its periods)."""
         x, u = self.x.copy(), np.empty(6)
         det = np.array([self.det_prev])
-        k1, code, s = drive(
-            k, n, max_ticks, dt, self.h, self.substeps, self.check, self.every, det, tick.kind, tick.est_at,
+        args = (  # (Python scalars of the entry point's types)
+            int(k), int(n), int(max_ticks), float(dt), float(self.h), int(self.substeps), bool(self.check),
+            int(self.every), det, int(tick.kind), int(tick.est_at),
             tick.state, tick.constants, x, u, tick.ref, tick.est, self.consts, self.dyn, self.rec, self.scratch,
         )  # fmt: skip
+        if self._drive is None:  # (once per run: no type dispatch per chunk)
+            self._drive = entry_point(drive, *args)
+        k1, code, s = self._drive(*args)
         done = k1 + 1 if code >= ADV_SAMPLE else k1  # (a failed next sample: its period is done)
         self.plant.evaluations += self.evals_per_period * (min(done, n) - k)  # (the final period has no RK4)
         self.det_prev = float(det[0])
