@@ -303,11 +303,9 @@ def simulate(
         compiled: Step the plant by its fused compiled calls (default), or through
             its methods (the readable reference, the same run to the bit). The
             controller keeps its own flag.
-        fused: When the controller offers its step as a compiled kernel
-            (:meth:`~stewart_l1.control.base.Controller.compiled_tick`) and the
-            stepper has a compiled driver (the compiled plant), run the periods
-            after the first in that driver (default), else call them one by
-            one from Python (the same kernels in the same order: the same run).
+        fused: Run the periods after the first in the stepper's compiled driver
+            when the controller offers its step as a kernel (default; see
+            :func:`compiled_tick`), else one call at a time (the same run).
 
     Raises:
         SimulationSetupError: invalid duration, dt, substeps or plant.
@@ -322,13 +320,7 @@ def simulate(
     if plant_platform is None:
         plant_platform = platform if scenario.payload is None else Platform(scenario.plant_params(platform.params))
     model = make_plant(plan.plant, plant_platform, scenario.disturbance, actuator=actuator)
-    t_arr = np.arange(plan.n + 1) * plan.dt
-    controller.reset()
-    recorder = Recorder(
-        t_arr, scenario.reference(t_arr), scenario.reference_rate(t_arr), controller if record_estimates else None
-    )
-    x0 = [np.array(v, dtype=float) for v in (scenario.initial_pose, scenario.initial_rates)]
-    stepper = model.stepper(recorder.block, *x0, plan.h, plan.substeps, check_workspace, plan.check_every, compiled)
+    recorder, stepper = _start(plan, scenario, controller, model, record_estimates, check_workspace, compiled)
     preload(*LOOP_KERNELS)  # (loaded before the timed loop: its time is the benchmark's on a first run too)
     meta = _metadata(plan, scenario, platform, plant_platform, {"compiled": compiled, **dict(metadata or {})}, actuator)
     show = sys.stderr.isatty() if progress is None else bool(progress)
@@ -340,10 +332,23 @@ def simulate(
         meta["actuator_limits"] = _limits(model, stepper, recorder, d.n_good, plan.dt)
         raise _divergence_error(d, stepper, recorder, meta) from None
     bar.close(plan.duration)
-    meta["loop_driver"] = LOOP_DRIVERS[driven]
     meta.update(_timing(plan.duration, wall, t_plant, t_ctrl), plant_evaluations=model.evaluations)
+    meta["loop_driver"] = LOOP_DRIVERS[driven]
     meta["actuator_limits"] = _limits(model, stepper, recorder, plan.n + 1, plan.dt)
     return recorder.result(meta)
+
+
+def _start(
+    plan: RunPlan, scenario: Scenario, controller: Controller, model: Plant, estimates: bool, check: bool, fast: bool
+) -> tuple[Recorder, Stepper]:
+    """Reset the controller; the run's recorder and the plant's stepper at the scenario's initial state."""
+    t_arr = np.arange(plan.n + 1) * plan.dt
+    controller.reset()
+    ref, rate = scenario.reference(t_arr), scenario.reference_rate(t_arr)
+    recorder = Recorder(t_arr, ref, rate, controller if estimates else None)
+    x0 = (np.array(scenario.initial_pose, dtype=float), np.array(scenario.initial_rates, dtype=float))
+    stepper = model.stepper(recorder.block, *x0, plan.h, plan.substeps, check, plan.check_every, fast)
+    return recorder, stepper
 
 
 def _limits(model: Plant, stepper: Stepper, recorder: Recorder, periods: int, dt: float) -> dict[str, Any]:
