@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stewart_l1.exceptions import SimulationDivergenceError
+from stewart_l1.exceptions import ShapeError, SimulationDivergenceError
 from stewart_l1.sim import loop
 from stewart_l1.sim.actuator import Actuator
 from stewart_l1.sim.design import design_data, make_controller
@@ -163,3 +163,25 @@ def test_a_controller_of_ones_own_keeps_the_python_loop(platform, design, scenar
         res = simulate(platform, ctrl, scenario, 0.01, plant="virtual-work", progress=False)
         assert res.metadata["loop_driver"] == LOOP_DRIVERS[False]
     assert readable.compiled_tick() is None and make_controller("l1", design).compiled_tick() is None  # (not stepped)
+
+
+def test_a_tick_the_kernel_refuses_raises_the_steps_error(platform, design, scenario, monkeypatch):
+    """A non-finite reference row mid-run: the controller kernel refuses it inside the
+    driver, which hands the tick back; the controller's step raises the Python loop's error."""
+    real = type(scenario).reference
+
+    def reference(self, t):
+        out = real(self, t)
+        out[7:] = np.nan  # (rows 7 on: the driver has run ticks 1-6)
+        return out
+
+    monkeypatch.setattr(type(scenario), "reference", reference)
+    errors, ctrls = {}, {}
+    for fused in (True, False):
+        ctrls[fused] = make_controller("l1", design)
+        with pytest.raises(ShapeError, match="^r: expected finite values") as info:
+            simulate(platform, ctrls[fused], scenario, 0.02, plant="virtual-work", progress=False, fused=fused)
+        errors[fused] = info.value
+    assert str(errors[True]) == str(errors[False])
+    assert ctrls[True].t == ctrls[False].t == pytest.approx(0.006)  # (the last tick that ran)
+    np.testing.assert_array_equal(ctrls[True].estimate_buffer()[0], ctrls[False].estimate_buffer()[0])
