@@ -92,9 +92,9 @@ class PinocchioStepper(FusedStepper):
         steps, h, substeps, ctrl = self.plant.steps, self.h, self.substeps, tick.controller
         u = np.empty(6)
         args = (tick.kind, tick.est_at, tick.state, tick.constants, u, tick.ref, tick.est, h * substeps, self.p)
-        args2 = (self.ch, self.rec)
+        args += (self.ch, self.rec)
         if self._tick_call is None:  # (once per run: the types of a record are slow to find)
-            self._tick_call = entry_point(pinocchio_tick, k, *args, *args2)
+            self._tick_call = entry_point(pinocchio_tick, k, *args)
         call = self._tick_call
         last, ticked = min(n, k + max_ticks - 1), k - 1
         try:
@@ -104,7 +104,7 @@ class PinocchioStepper(FusedStepper):
                     if not inside[0] or j % every == 0 or det * self.det_prev < 0.0:
                         return j, False  # (sample() checks it, or raises the crossing)
                     self.det_prev = det
-                code = call(j, *args, *args2)
+                code = call(j, *args)
                 if code == STOP_TICK:
                     return j, True
                 ticked = j
@@ -155,6 +155,10 @@ class PinocchioPlant(Plant):
         self.views = {name: r[name] for name in ("tau", "out", "state", "x")}
         self.views.update({name: c[name] for name in ("q", "v", "drift", "lengths", "J_p")})
         self._stage: Callable[..., int] | None = None  # (stage()'s entry point, on first use)
+        # (what steps() passes: views of the record and of Pinocchio's data.M and data.tau, made once)
+        views = self.views
+        self._steps_args = (self.model, self.data, self.record, self.chain, views["q"], views["v"], views["drift"])
+        self._steps_args += (self.data.M, self.data.tau)
 
     @property
     def platform(self) -> Platform:
@@ -206,9 +210,7 @@ class PinocchioPlant(Plant):
         code of the first failure (0: none; then ``record``'s ``out`` holds
         the last step's pose and rates) and the step it happened in, and
         counts the evaluations."""
-        m, d, p, ch = self.model, self.data, self.record, self.chain
-        q, v, a0 = self.views["q"], self.views["v"], self.views["drift"]
-        Mf, b0 = d.M, d.tau
+        m, d, p, ch, q, v, a0, Mf, b0 = self._steps_args
         crba, rnea = pin.crba, pin.rnea
         if self._stage is None:
             self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, b0, p, ch)
