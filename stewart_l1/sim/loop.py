@@ -35,7 +35,17 @@ Nothing is written.
 a :class:`RunPlan`; the stepper of the plant (:meth:`~stewart_l1.sim.plant.Plant.stepper`:
 its fused compiled calls, or with ``compiled=False`` the readable stepper
 through its methods, the same run to the bit) advances from sample to sample;
-the :class:`~stewart_l1.sim.recorder.Recorder` keeps the records. The
+the :class:`~stewart_l1.sim.recorder.Recorder` keeps the records. When the
+controller's step is a compiled kernel
+(:meth:`~stewart_l1.control.base.Controller.compiled_tick`: L1 and MRAC) and
+the stepper has a compiled driver (:meth:`~stewart_l1.sim.plant.Stepper.run_ticks`),
+the periods after the first run there, chunk by chunk: on the compiled plant
+the tick, the estimates' row and the plant's period in one kernel
+(:mod:`stewart_l1.kernels.closed_loop`), on the Pinocchio plant the tick joins
+the period's compiled call; the same kernels in the same order as the Python
+loop (the same run to the bit), back in Python for the official workspace
+check, a divergence, the progress bar and Ctrl-C (``fused=False``: the Python
+loop; a controller of your own always takes it). The
 metadata of every run reports the back-end, the compiled flags, the wall time
 split (plant, which includes the leg-force map and the records / controller /
 rest) and the real-time factor (``stewart-l1 bench`` measures it).
