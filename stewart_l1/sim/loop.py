@@ -439,11 +439,11 @@ def _drive(
 def compiled_tick(controller: Any, stepper: Stepper, recorder: Recorder, reference: NDArray) -> TickArgs | None:
     """The controller's compiled tick (:meth:`~stewart_l1.control.base.Controller.compiled_tick`,
     after its first step) for the stepper's driver, or ``None`` (the Python
-    loop): the stepper has no driver, the controller no compiled tick, or
-    the recorder copies its estimates attribute by attribute."""
+    loop): the stepper has no driver, the controller no compiled tick or a
+    ``step()`` of its own, or the recorder copies its estimates attribute by attribute."""
     fn = getattr(controller, "compiled_tick", None)
-    if not stepper.runs_ticks or not callable(fn):
-        return None
+    if not stepper.runs_ticks or not callable(fn) or getattr(type(controller), "step", None) is not Controller.step:
+        return None  # (a step() of its own: the Python loop calls it)
     tick, rows = fn(), recorder.estimate_rows()
     if not isinstance(tick, CompiledTick) or tick.kind not in TICK_KINDS or rows is None:
         return None

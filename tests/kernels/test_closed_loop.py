@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from stewart_l1.control.l1 import L1AdaptiveController
+from stewart_l1.control.mrac import MRACController
 from stewart_l1.exceptions import ShapeError, SimulationDivergenceError
 from stewart_l1.sim import loop
 from stewart_l1.sim.actuator import Actuator
@@ -158,10 +160,21 @@ def test_a_controller_of_ones_own_keeps_the_python_loop(platform, design, scenar
         def step(self, t, x, r):
             return design.G0.copy()
 
+    class Scaled(L1AdaptiveController):  # a step of its own (on the compiled L1's)
+        def step(self, t, x, r):
+            return 0.5 * super().step(t, x, r)
+
+    class Clipped(MRACController):  # a compiled law of its own
+        def _control_compiled(self, t, x, r, first):
+            return np.clip(super()._control_compiled(t, x, r, first), -1e3, 1e3)
+
+    l1, mrac = make_controller("l1", design), make_controller("mrac", design)
+    l1.__class__, mrac.__class__ = Scaled, Clipped
     readable = make_controller("l1", design, compiled=False)
-    for ctrl in (Hold(), readable):
+    for ctrl in (Hold(), readable, l1, mrac):
         res = simulate(platform, ctrl, scenario, 0.01, plant="virtual-work", progress=False)
         assert res.metadata["loop_driver"] == LOOP_DRIVERS[False]
+    assert mrac.compiled_tick() is None and l1.compiled is True
     assert readable.compiled_tick() is None and make_controller("l1", design).compiled_tick() is None  # (not stepped)
 
 
