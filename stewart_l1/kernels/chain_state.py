@@ -19,7 +19,7 @@ from .legs import centripetal, jacobian_row, leg_geometry, leg_rates, point_velo
 from .linalg import vcross, vdot, vmat, vmat_t
 from .rotation import quat_xyzw, rotation, rotation_entries, trig
 
-__all__ = ["closed_chain_state"]
+__all__ = ["closed_chain_state", "closed_chain_state_finite"]
 
 
 @kernel
@@ -46,14 +46,37 @@ def closed_chain_state(pose, twist, chain):
     return True
 
 
+@kernel
+def closed_chain_state_finite(pose, twist, cs, chain):
+    """:func:`closed_chain_state` at ``pose`` and ``twist`` whose angles'
+    cosines and sines ``cs`` (6, :func:`~.rotation.trig`) the caller already
+    has (copied, not recomputed). True when ``pose`` and ``twist`` are finite
+    and so is every entry of ``q``, ``v``, ``drift`` and ``S``: each value is
+    probed as it is written (``x * 0`` is 0 for a finite ``x``, NaN for an
+    infinite or NaN one), not scanned again afterwards."""
+    w = chain[0]
+    for k in range(6):
+        if not (np.isfinite(pose[k]) and np.isfinite(twist[k])):
+            return False
+        w.pose[k] = pose[k]
+        w.twist[k] = twist[k]
+        w.cs[k] = cs[k]
+    rotation(w.cs, w.R)
+    probe = _legs(pose, twist, rotation_entries(w.cs), w)
+    probe += _free_flyer(pose, twist, w.R, w.idx_q[18], w.idx_v[18], w.q, w.S, w.drift, w.v)
+    return probe == 0.0
+
+
 @kernel(inline="always")
 def _set_row(S, row, t, b):
     """Row ``row`` of the velocity map: ``[t; b x t]`` (the joint rate is ``t^T
-    J_B twist``, ``J_B = [I, -[b]x]``)."""
+    J_B twist``, ``J_B = [I, -[b]x]``); its finiteness probe (0.0 when every
+    entry is finite, NaN otherwise)."""
     bt = vcross(b, t)
     for k in range(3):
         S[row, k] = t[k]
         S[row, 3 + k] = bt[k]
+    return (t[0] + t[1] + t[2]) * 0.0 + (bt[0] + bt[1] + bt[2]) * 0.0
 
 
 @kernel
@@ -65,12 +88,15 @@ def _legs(pose, twist, R, w):
 
     The joint angles ``R_U^T s = Rx(q1) Ry(q2) e_z = [s2, -s1 c2, c1 c2]``
     give ``q2 = arcsin`` and ``q1 = atan2``; their cosines and sines are read
-    off the same vector (``c2 = |(su1, su2)| >= 0``), not recomputed."""
+    off the same vector (``c2 = |(su1, su2)| >= 0``), not recomputed.
+    Returns the finiteness probe of the rows (0.0 when every entry written
+    is finite, NaN otherwise: :func:`closed_chain_state_finite`)."""
     q, S, a0, J_p, lengths, vel = w.q, w.S, w.drift, w.J_p, w.lengths, w.v
     idx_q, idx_v = w.idx_q, w.idx_v
     v = (twist[0], twist[1], twist[2])
     om = (twist[3], twist[4], twist[5])
     ww = vdot(om, om)
+    probe = 0.0
     for i in range(6):
         lg = leg_geometry(R, pose, w, i)
         b, l, il, s = lg.b, lg.l, lg.il, lg.s
@@ -101,9 +127,9 @@ def _legs(pose, twist, R, w):
         t1 = vmat(R_u, ds1)
         t2 = vmat(R_u, ds2)
         inv1 = 1.0 / (l * c2 * c2)
-        _set_row(S, idx_v[12 + i], s, b)
-        _set_row(S, idx_v[i], (t1[0] * inv1, t1[1] * inv1, t1[2] * inv1), b)
-        _set_row(S, idx_v[6 + i], (t2[0] * il, t2[1] * il, t2[2] * il), b)
+        rows = _set_row(S, idx_v[12 + i], s, b)
+        rows += _set_row(S, idx_v[i], (t1[0] * inv1, t1[1] * inv1, t1[2] * inv1), b)
+        rows += _set_row(S, idx_v[6 + i], (t2[0] * il, t2[1] * il, t2[2] * il), b)
         # drift: anchor velocity and acceleration at Xddot = 0
         u = point_velocity(b, v, om)
         ab = centripetal(b, om, ww)
@@ -130,13 +156,17 @@ def _legs(pose, twist, R, w):
         vel[idx_v[12 + i]] = l_dot
         vel[idx_v[i]] = qd1
         vel[idx_v[6 + i]] = qd2
+        d0, d1, d2 = a0[idx_v[12 + i]], a0[idx_v[i]], a0[idx_v[6 + i]]
+        probe += rows + (q1 + q2 + l + l_dot + qd1 + qd2 + d0 + d1 + d2) * 0.0
+    return probe
 
 
 @kernel
 def _free_flyer(pose, twist, R, ff_q, ff_v, q, S, a0, v_out):
     """The free-flyer rows of :func:`closed_chain_state`: ``q``, ``S`` and the
     velocity ``v = S twist`` (Pinocchio's LOCAL velocity ``[R^T v, R^T
-    omega]``), the drift ``-R^T (omega x v)``."""
+    omega]``), the drift ``-R^T (omega x v)``; their finiteness probe (as
+    :func:`_legs`)."""
     vx, vy, vz, wx, wy, wz = twist[0], twist[1], twist[2], twist[3], twist[4], twist[5]
     for k in range(3):
         q[ff_q + k] = pose[k]
@@ -146,8 +176,13 @@ def _free_flyer(pose, twist, R, ff_q, ff_v, q, S, a0, v_out):
             S[ff_v + r, k] = R[k, r]
             S[ff_v + 3 + r, 3 + k] = R[k, r]
     cx, cy, cz = wy * vz - wz * vy, wz * vx - wx * vz, wx * vy - wy * vx  # omega x v
+    probe = 0.0
     for r in range(3):
         a0[ff_v + r] = -(R[0, r] * cx + R[1, r] * cy + R[2, r] * cz)
         a0[ff_v + 3 + r] = 0.0
         v_out[ff_v + r] = R[0, r] * vx + R[1, r] * vy + R[2, r] * vz
         v_out[ff_v + 3 + r] = R[0, r] * wx + R[1, r] * wy + R[2, r] * wz
+        probe += (a0[ff_v + r] + v_out[ff_v + r] + v_out[ff_v + 3 + r]) * 0.0
+    for k in range(7):  # (S's free-flyer rows hold entries of R, as q's quaternion)
+        probe += q[ff_q + k] * 0.0
+    return probe + (R[0, 0] + R[0, 1] + R[0, 2] + R[1, 0] + R[1, 1] + R[1, 2] + R[2, 0] + R[2, 1] + R[2, 2]) * 0.0

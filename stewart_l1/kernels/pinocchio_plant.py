@@ -9,7 +9,7 @@ S_dot Xdot)`` (its ``b0``, ``S^T b0 = Cxd + G``), and everything else is
 compiled here, so a step is four rounds of ``crba, rnea, stage()``:
 
 * :func:`start`: the closed-chain state at ``(pose, rates)`` (the twist
-  ``T rates``, :func:`~.chain_state.closed_chain_state`), the workspace screen
+  ``T rates``, :func:`~.chain_state.closed_chain_state_finite`), the workspace screen
   and ``det(J_p)``: the sample, and stage 1 of the step from it;
 * :func:`leg_forces_and_records`: at a sample, ``tau = (J_p T)^-T u`` and the
   row of the records;
@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 from ._jit import kernel
-from .chain_state import closed_chain_state
+from .chain_state import closed_chain_state_finite
 from .plant import (
     ADV_CONTROL,
     ADV_LEG_FORCES,
@@ -56,20 +56,6 @@ __all__ = ["leg_forces_and_records", "stage", "start"]
 
 
 @kernel
-def _state_finite(c):
-    """Whether the closed-chain state in the chain record ``c`` is finite (a
-    zero-length leg or a universal joint at ``cos q2 = 0`` makes it infinite or NaN)."""
-    acc = 0.0
-    for i in range(c.q.shape[0]):
-        acc += c.q[i]
-    for i in range(c.v.shape[0]):
-        acc += c.v[i] + c.drift[i]
-        for j in range(6):
-            acc += c.S[i, j]
-    return math.isfinite(acc)
-
-
-@kernel
 def start(pose, rates, p, ch):
     """The state ``(pose, rates)`` [m, rad, rad/s] as the start of an RK4
     step: ``state`` (and ``x``), stage 1's rates, the twist ``T rates``, the
@@ -85,8 +71,8 @@ def start(pose, rates, p, ch):
         w.stage_rates[0, i] = rates[i]
     trig(pose, w.cs)
     twist_from_rates(w.cs, rates, w.stage_twist)
-    # (array slices, not the records' nested arrays: one compiled closed_chain_state for every call)
-    if not closed_chain_state(w.state[0], w.stage_twist[:], ch) or not _state_finite(c):
+    # (array slices, not the records' nested arrays: one compiled chain kernel for every call)
+    if not closed_chain_state_finite(w.state[0], w.stage_twist[:], w.cs[:], ch):
         w.inside = False
         return False
     for i in range(6):
@@ -154,7 +140,7 @@ def stage(s, t, h, Mf_upper, b0, p, ch):
         rk4_stage_state(pose, rates, w.k[s], w.stage_rates[s], h if s == 2 else hh, w.stage_pose, w.stage_rates[s + 1])
         trig(w.stage_pose, w.cs)
         twist_from_rates(w.cs, w.stage_rates[s + 1], w.stage_twist)
-        if not closed_chain_state(w.stage_pose[:], w.stage_twist[:], ch) or not _state_finite(ch[0]):
+        if not closed_chain_state_finite(w.stage_pose[:], w.stage_twist[:], w.cs[:], ch):
             return ADV_STAGE + NONFINITE
         return ADV_OK
     v, out = w.stage_rates, w.out

@@ -41,6 +41,9 @@ if TYPE_CHECKING:
 
 __all__ = ["PinocchioPlant", "PinocchioStepper"]
 
+#: The RK4 stages of :meth:`PinocchioPlant.steps` (a tuple: cheaper to iterate than a range).
+_STAGES = (0, 1, 2, 3)
+
 
 def _f64(a: ArrayLike) -> NDArray[np.float64]:
     return np.ascontiguousarray(a, dtype=float)
@@ -91,20 +94,30 @@ class PinocchioStepper(FusedStepper):
         inside, det_view, every, check = self._inside, self._det, self.every, self.check
         steps, h, substeps, ctrl = self.plant.steps, self.h, self.substeps, tick.controller
         u = np.empty(6)
-        args = (tick.kind, tick.est_at, tick.state, tick.constants, u, tick.ref, tick.est, h * substeps, self.p)
-        args += (self.ch, self.rec)
+        kind, est_at, st, c, ref, est, period, p, ch, rec = (
+            tick.kind,
+            tick.est_at,
+            tick.state,
+            tick.constants,
+            tick.ref,
+            tick.est,
+            h * substeps,
+            self.p,
+            self.ch,
+            self.rec,
+        )
         if self._tick_call is None:  # (once per run: the types of a record are slow to find)
-            self._tick_call = entry_point(pinocchio_tick, k, *args)
-        call = self._tick_call
+            self._tick_call = entry_point(pinocchio_tick, k, kind, est_at, st, c, u, ref, est, period, p, ch, rec)
+        call, det_prev = self._tick_call, self.det_prev
         last, ticked = min(n, k + max_ticks - 1), k - 1
         try:
-            for j in range(k, last + 1):
+            for j in range(k, last + 1):  # (locals only, the tick's arguments spelled out: no tuple per call)
                 if j > k and check:
                     det = float(det_view[0])
-                    if not inside[0] or j % every == 0 or det * self.det_prev < 0.0:
+                    if not inside[0] or j % every == 0 or det * det_prev < 0.0:
                         return j, False  # (sample() checks it, or raises the crossing)
-                    self.det_prev = det
-                code = call(j, *args)
+                    det_prev = det
+                code = call(j, kind, est_at, st, c, u, ref, est, period, p, ch, rec)
                 if code == STOP_TICK:
                     return j, True
                 ticked = j
@@ -120,6 +133,7 @@ class PinocchioStepper(FusedStepper):
             return last + 1, False
         finally:
             self.x = self._x.copy()
+            self.det_prev = det_prev
             if ticked >= k:
                 ctrl.ticked_to(ticked * dt)
 
@@ -211,24 +225,22 @@ class PinocchioPlant(Plant):
         the last step's pose and rates) and the step it happened in, and
         counts the evaluations."""
         m, d, p, ch, q, v, a0, Mf, b0 = self._steps_args
-        crba, rnea = pin.crba, pin.rnea
-        if self._stage is None:
-            self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, b0, p, ch)
-        call = self._stage
-        code = 0
+        crba, rnea, call = pin.crba, pin.rnea, self._stage
+        if call is None:
+            call = self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, b0, p, ch)
         for j in range(n):
             tj = t + j * h
-            for s in range(4):
+            for s in _STAGES:  # (locals only: this loop is the plant's share of a period in Python)
                 crba(m, d, q)  # data.M: upper triangle
                 rnea(m, d, q, v, a0)  # data.tau = b0
                 code = call(s, tj, h, Mf, b0, p, ch)
                 if code:
-                    self.evaluations += s + 1
+                    self.evaluations += 4 * j + s + 1
                     if code >= ADV_SAMPLE and j < n - 1:  # the next step's first stage failed
                         return ADV_STAGE + (code - ADV_SAMPLE), j + 1
                     return code, j
-            self.evaluations += 4
-        return code, n - 1
+        self.evaluations += 4 * n
+        return 0, n - 1
 
     def energy(self, pose: ArrayLike, rates: ArrayLike) -> tuple[float, float]:
         """``(kinetic, potential)`` energy [J] of the whole closed chain (all
