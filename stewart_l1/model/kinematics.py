@@ -26,6 +26,7 @@ messages (:func:`stroke_limits`, :func:`tilt_cosine_limit`,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 
@@ -132,6 +133,11 @@ def ujoint_direction_derivatives(q1: F64, q2: F64) -> tuple[F64, ...]:
 
 
 # ---------------------------------------------------------------- workspace limits
+#: The margin [-] on the tilt cosines below which :meth:`Kinematics.check_workspace`
+#: computes the tilts (1e-12: a thousand times the rounding of ``cos`` and ``arccos``).
+_TILT_SCREEN_MARGIN = 1e-12
+
+
 def stroke_limits(limits: Limits) -> tuple[float, float]:
     """The leg stroke ``(shortest, longest)`` [m] of the limits (0 and inf where none is given)."""
     lo = 0.0 if limits.leg_length_min is None else limits.leg_length_min
@@ -320,14 +326,18 @@ class Kinematics:
         if pose[2] <= params.base_anchor_height:
             raise UnreachablePoseError(limit_message(params, "below_base", pose), pose, legs.lengths)
         lo, hi = stroke_limits(lim)
-        if np.any((legs.lengths < lo) | (legs.lengths > hi)):
+        if any(x < lo or x > hi for x in legs.lengths.tolist()):  # (six floats: cheaper than array ops)
             raise UnreachablePoseError(limit_message(params, "stroke", pose, legs.lengths), pose, legs.lengths)
         if lim.joint_angle_max is not None:
-            tilt = np.arccos(np.clip(np.einsum("ij,ij->i", legs.s, self.s_home), -1.0, 1.0))
-            i = int(np.argmax(tilt))
-            if tilt[i] > lim.joint_angle_max:
-                message = limit_message(params, "joint", pose, leg=i, value=float(tilt[i]))
-                raise UnreachablePoseError(message, pose, legs.lengths)
+            cos_tilt = np.einsum("ij,ij->i", legs.s, self.s_home)
+            # every tilt surely within the limit when every cosine exceeds the limit's by a margin
+            # far above the rounding of cos/arccos (|d arccos / dx| >= 1); else the tilts themselves
+            if not min(cos_tilt.tolist()) > math.cos(lim.joint_angle_max) + _TILT_SCREEN_MARGIN:
+                tilt = np.arccos(np.clip(cos_tilt, -1.0, 1.0))
+                i = int(np.argmax(tilt))
+                if tilt[i] > lim.joint_angle_max:
+                    message = limit_message(params, "joint", pose, leg=i, value=float(tilt[i]))
+                    raise UnreachablePoseError(message, pose, legs.lengths)
         cond = condition_number(legs.J_p)
         if cond > lim.condition_number_max:
             message = limit_message(params, "condition", pose, value=cond)

@@ -232,3 +232,27 @@ def test_limit_messages_are_what_check_workspace_raises(platform):
     assert str(err.value) == limit_message(params, "below_base", low)
     with pytest.raises(OptionError):
         limit_message(params, "elbow", low)
+
+
+def test_joint_limit_verdict_and_message_at_the_limit_edge(platform):
+    """check_workspace's tilt screen (cosines compared with a 1e-12 margin
+    before any arccos) gives the verdict of the tilts themselves, also with the
+    limit placed exactly at a pose's largest tilt and 1e-9 rad either side (the
+    screen falls back there), and the message names that leg and tilt."""
+    rng = np.random.default_rng(28)
+    kin = platform.kinematics
+    for pose in random_poses(platform, rng, 5):
+        legs = kin.legs(pose)
+        tilt = np.arccos(np.clip(np.einsum("ij,ij->i", legs.s, kin.s_home), -1.0, 1.0))
+        worst = int(np.argmax(tilt))
+        for offset in (-1e-9, 0.0, 1e-9, 1e-3):
+            limit = float(tilt[worst]) + offset
+            params = platform.params.replace(limits=dataclasses.replace(platform.params.limits, joint_angle_max=limit))
+            limited = stewart_l1.load_platform(params)
+            if offset < 0.0:  # (the worst leg beyond the limit: the same message as the tilts give)
+                with pytest.raises(UnreachablePoseError) as err:
+                    limited.kinematics.check_workspace(pose)
+                expected = limit_message(params, "joint", pose, leg=worst, value=float(tilt[worst]))
+                assert str(err.value) == expected
+            else:
+                limited.kinematics.check_workspace(pose)
