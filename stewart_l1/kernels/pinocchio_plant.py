@@ -4,9 +4,12 @@ Stage of the data flow: task-space dynamics -> **simulation** (the kernels of
 :class:`stewart_l1.sim.plant_pinocchio.PinocchioPlant`).
 
 An RK4 stage of the Pinocchio plant needs two Pinocchio calls at the stage's
-closed configuration, ``crba(q)`` (the open tree's ``M_f``) and ``rnea(q, v,
-S_dot Xdot)`` (its ``b0``, ``S^T b0 = Cxd + G``), and everything else is
-compiled here, so a step is four rounds of ``crba, rnea, stage()``:
+closed configuration, ``crba(q)`` (the open tree's ``M_f``) and
+``nonLinearEffects(q, v)`` (its ``nle``; ``b0 = rnea(q, v, S_dot Xdot) = nle +
+M_f S_dot Xdot``, ``S^T b0 = Cxd + G``, the drift's share ``(M_f S)^T S_dot
+Xdot`` from the projection's ``M_f S``: one Pinocchio pass cheaper than
+``rnea``'s), and everything else is compiled here, so a step is four rounds of
+``crba, nonLinearEffects, stage()``:
 
 * :func:`start`: the closed-chain state at ``(pose, rates)`` (the twist
   ``T rates``, :func:`~.chain_state.closed_chain_state_finite`), the workspace screen
@@ -102,16 +105,20 @@ def leg_forces_and_records(k, u, period, p, ch, rec):
 
 
 @kernel
-def _acceleration(s, t, Mf_upper, b0, p, ch):
-    """``k[s] = T^-1 (a - Tdot Xdot_e)``, ``a = M^-1 (J_p^T tau + F(t) - S^T b0)``
-    at the closed-chain state in ``ch``; a dynamics status."""
+def _acceleration(s, t, Mf_upper, nle, p, ch):
+    """``k[s] = T^-1 (a - Tdot Xdot_e)``, ``a = M^-1 (J_p^T tau + F(t) - S^T
+    b0)``, ``S^T b0 = S^T nle + (M_f S)^T S_dot Xdot``, at the closed-chain
+    state in ``ch``; a dynamics status."""
     w, c = p[0], ch[0]
-    mass_matrix(Mf_upper, ch)
-    rhs = w.rhs
+    mass_matrix(Mf_upper, ch)  # (M, and M_f S in c.W)
+    rhs, W, drift = w.rhs, c.W, c.drift
     for a in range(6):
-        rhs[a] = wrench_at(w, t, a)
+        acc = wrench_at(w, t, a)
+        for i in range(W.shape[0]):  # less the drift's share of S^T b0
+            acc -= W[i, a] * drift[i]
+        rhs[a] = acc
     subtract_friction(w, c.J_p, w.stage_twist, rhs)  # less the legs' friction J_p^T F_f(l_dot)
-    if not tree_forward_accel(c.S, b0, c.J_p, w.tau, c.M, c.L, rhs):
+    if not tree_forward_accel(c.S, nle, c.J_p, w.tau, c.M, c.L, rhs):  # less S^T nle
         return SINGULAR_M
     rates_dot_from_accel(w.cs, w.stage_rates[s], rhs)
     for a in range(6):
@@ -122,9 +129,9 @@ def _acceleration(s, t, Mf_upper, b0, p, ch):
 
 
 @kernel
-def stage(s, t, h, Mf_upper, b0, p, ch):
+def stage(s, t, h, Mf_upper, nle, p, ch):
     """Finish RK4 stage ``s`` (0-3) of the step from ``state`` at ``t`` [s]
-    over ``h`` [s], with ``M_f`` (upper triangle) and ``b0`` from Pinocchio at
+    over ``h`` [s], with ``M_f`` (upper triangle) and ``nle`` from Pinocchio at
     the stage's closed-chain state in ``ch``; then prepare stage ``s + 1``, or,
     after the last, write the new pose and rates into ``out`` and
     :func:`start` the next step there. A code (``ADV_SAMPLE + status`` when the
@@ -132,7 +139,7 @@ def stage(s, t, h, Mf_upper, b0, p, ch):
     w = p[0]
     hh = 0.5 * h
     ts = t if s == 0 else (t + hh if s < 3 else t + h)
-    status = _acceleration(s, ts, Mf_upper, b0, p, ch)
+    status = _acceleration(s, ts, Mf_upper, nle, p, ch)
     if status:
         return ADV_STAGE + status
     pose, rates = w.state[0], w.state[1]

@@ -92,7 +92,7 @@ PLANTS = ("pinocchio", "virtual-work")
 
 #: What each back-end computes (for the run metadata).
 PLANT_MODELS = {
-    "pinocchio": "Pinocchio closed-chain task-space dynamics (S^T crba S, rnea), "
+    "pinocchio": "Pinocchio closed-chain task-space dynamics (S^T crba S; rnea, in the RK4 stages nonLinearEffects), "
     "stewart_l1.dynamics.pinocchio_dynamics; RK4 stages in stewart_l1.kernels.pinocchio_plant",
     "virtual-work": "compiled virtual-work model, exact legs (universal-joint spin), stewart_l1.kernels.virtual_work",
 }

@@ -4,7 +4,7 @@ Stage of the data flow: task-space dynamics -> **simulation** (the trusted
 plant back-end, ``plant="pinocchio"``; the interface is
 :class:`stewart_l1.sim.plant.Plant`).
 
-Per RK4 stage: Pinocchio's ``crba`` and ``rnea`` at the stage's closed
+Per RK4 stage: Pinocchio's ``crba`` and ``nonLinearEffects`` at the stage's closed
 configuration, and one compiled call (:mod:`stewart_l1.kernels.pinocchio_plant`)
 for the rest -- the projection ``S^T M_f S``, the 6x6 solve, the Euler-rate
 map, the RK4 bookkeeping and the closed-chain state of the next stage; at a
@@ -169,10 +169,10 @@ class PinocchioPlant(Plant):
         self.views = {name: r[name] for name in ("tau", "out", "state", "x")}
         self.views.update({name: c[name] for name in ("q", "v", "drift", "lengths", "J_p")})
         self._stage: Callable[..., int] | None = None  # (stage()'s entry point, on first use)
-        # (what steps() passes: views of the record and of Pinocchio's data.M and data.tau, made once)
+        # (what steps() passes: views of the record and of Pinocchio's data.M and data.nle, made once)
         views = self.views
-        self._steps_args = (self.model, self.data, self.record, self.chain, views["q"], views["v"], views["drift"])
-        self._steps_args += (self.data.M, self.data.tau)
+        self._steps_args = (self.model, self.data, self.record, self.chain, views["q"], views["v"])
+        self._steps_args += (self.data.M, self.data.nle)
 
     @property
     def platform(self) -> Platform:
@@ -219,21 +219,21 @@ class PinocchioPlant(Plant):
     def steps(self, t: float, h: float, n: int) -> tuple[int, int]:
         """``n`` RK4 steps of ``h`` [s] from the state ``start``-ed in
         :attr:`record` at ``t`` [s] with its leg forces held; four rounds of
-        Pinocchio's ``crba`` and ``rnea`` and a compiled
+        Pinocchio's ``crba`` and ``nonLinearEffects`` and a compiled
         :func:`~stewart_l1.kernels.pinocchio_plant.stage` each. Returns the
         code of the first failure (0: none; then ``record``'s ``out`` holds
         the last step's pose and rates) and the step it happened in, and
         counts the evaluations."""
-        m, d, p, ch, q, v, a0, Mf, b0 = self._steps_args
-        crba, rnea, call = pin.crba, pin.rnea, self._stage
+        m, d, p, ch, q, v, Mf, nle = self._steps_args
+        crba, nonlinear, call = pin.crba, pin.nonLinearEffects, self._stage
         if call is None:
-            call = self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, b0, p, ch)
+            call = self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, nle, p, ch)
         for j in range(n):
             tj = t + j * h
             for s in _STAGES:  # (locals only: this loop is the plant's share of a period in Python)
                 crba(m, d, q)  # data.M: upper triangle
-                rnea(m, d, q, v, a0)  # data.tau = b0
-                code = call(s, tj, h, Mf, b0, p, ch)
+                nonlinear(m, d, q, v)  # data.nle
+                code = call(s, tj, h, Mf, nle, p, ch)
                 if code:
                     self.evaluations += 4 * j + s + 1
                     if code >= ADV_SAMPLE and j < n - 1:  # the next step's first stage failed

@@ -1,4 +1,4 @@
-"""The Pinocchio plant's fused RK4 (Pinocchio's crba and rnea around one
+"""The Pinocchio plant's fused RK4 (Pinocchio's crba and nonLinearEffects around one
 compiled stage call) equals the readable RK4 over its evaluate()-based
 acceleration, and reports bad states."""
 
@@ -37,7 +37,8 @@ def test_fused_rk4_step_equals_the_readable_one(platform, rng, disturbed):
         tau = plant.leg_forces(pose, rng.normal(size=6) * 50 + [0, 0, 330, 0, 0, 0], plant.evaluate(pose, rates).J_p)
         fused = plant.rk4_step(0.0, pose, rates, tau, h)
         readable = _readable_rk4(plant, 0.0, pose, rates, tau, h)
-        # the two differ by the summation order of S^T b0 vs Cxd + G (24-term sums): round-off
+        # the two differ by the summation order of S^T b0 vs Cxd + G (24-term sums) and by b0 = nle + M_f S_dot Xdot
+        # vs rnea(q, v, S_dot Xdot): round-off
         np.testing.assert_allclose(fused[0], readable[0], rtol=0, atol=1e-13)
         np.testing.assert_allclose(fused[1], readable[1], rtol=0, atol=1e-11 * max(1.0, np.abs(readable[1]).max()))
 
