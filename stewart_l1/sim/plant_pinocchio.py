@@ -159,7 +159,7 @@ class PinocchioPlant(Plant):
         self._platform = platform
         self.kinematics = platform.kinematics
         self.dynamics = platform.dynamics
-        self._energy_data = platform.chain.model.createData()
+        self._energy_data: pin.Data | None = None  # (energy()'s, made on first use: a run's setup is timed)
         # the fused RK4 stages: their record, Pinocchio data, and plain views
         self.model = platform.chain.model
         self.data = self.model.createData()
@@ -251,5 +251,8 @@ class PinocchioPlant(Plant):
         legs = self.kinematics.legs(pose)
         q = self.kinematics.configuration(pose, legs)
         v = self.kinematics.velocity(pose, self.twist(pose, rates), legs)
-        m, d = self.platform.chain.model, self._energy_data
+        m = self.platform.chain.model
+        if self._energy_data is None:
+            self._energy_data = m.createData()
+        d = self._energy_data
         return float(pin.computeKineticEnergy(m, d, q, v)), float(pin.computePotentialEnergy(m, d, q))
