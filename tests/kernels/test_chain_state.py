@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from stewart_l1.kernels.chain_state import closed_chain_state, closed_chain_state_finite
+from stewart_l1.kernels.rotation import trig
 from tests.conftest import random_poses
 
 
@@ -27,3 +29,30 @@ def test_kernel_quaternion_branches(platform):
     for angles in ([3.0, 0.1, 0.2], [0.1, 3.0, 0.2], [0.1, 0.2, 3.0], [0.0, 0.0, 0.0]):
         pose = np.concatenate([platform.params.home_pose[:3], angles])
         np.testing.assert_allclose(kin.chain_state(pose, np.zeros(6)).q, kin.configuration(pose), atol=1e-14)
+
+
+def test_checked_kernel_writes_the_same_state_and_reports_non_finite_rows(platform, rng):
+    """closed_chain_state_finite (the Pinocchio plant's: cosines and sines
+    passed in, finiteness probed as written) writes exactly what
+    closed_chain_state writes, and is False where an entry is not finite (an
+    overflow) or an input is."""
+    kin = platform.kinematics
+    plain, checked = kin.chain_record.copy(), kin.chain_record.copy()
+    fields = ("q", "S", "drift", "v", "J_p", "lengths", "R", "cs", "pose", "twist")
+    for pose in random_poses(platform, rng, 5):
+        twist = rng.normal(size=6)
+        cs = np.empty(6)
+        trig(pose, cs)
+        assert closed_chain_state(pose, twist, plain)
+        assert closed_chain_state_finite(pose, twist, cs, checked)
+        for name in fields:  # (the same arithmetic in the same kernels; 1e-15: room for a compiler's FMA only)
+            np.testing.assert_allclose(checked[0][name], plain[0][name], rtol=1e-15, atol=1e-15, err_msg=name)
+    # a finite but huge twist: the drift overflows to inf (the plain kernel leaves that to its caller)
+    pose = platform.params.home_pose.copy()
+    trig(pose, cs)
+    huge = np.full(6, 1e200)
+    assert closed_chain_state(pose, huge, plain)
+    assert not np.all(np.isfinite(plain[0]["drift"]))
+    assert not closed_chain_state_finite(pose, huge, cs, checked)
+    assert closed_chain_state_finite(pose, np.zeros(6), cs, checked)
+    assert not closed_chain_state_finite(pose, np.full(6, np.nan), cs, checked)
