@@ -31,7 +31,8 @@ def closed_chain_state(pose, twist, chain):
 
     Returns False when ``pose`` or ``twist`` has a NaN or inf entry (the
     outputs are then undefined). Every row of ``S`` and ``drift`` is written;
-    a leg of zero length makes its rows NaN.
+    an overflow leaves inf or NaN entries, and a leg of exactly zero length
+    raises ``ZeroDivisionError`` (numba's Python error model).
     """
     w = chain[0]
     for k in range(6):
