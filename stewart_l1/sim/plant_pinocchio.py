@@ -4,7 +4,7 @@ Stage of the data flow: task-space dynamics -> **simulation** (the trusted
 plant back-end, ``plant="pinocchio"``; the interface is
 :class:`stewart_l1.sim.plant.Plant`).
 
-Per RK4 stage: Pinocchio's ``crba`` and ``rnea`` at the stage's closed
+Per RK4 stage: Pinocchio's ``crba`` and ``nonLinearEffects`` at the stage's closed
 configuration, and one compiled call (:mod:`stewart_l1.kernels.pinocchio_plant`)
 for the rest -- the projection ``S^T M_f S``, the 6x6 solve, the Euler-rate
 map, the RK4 bookkeeping and the closed-chain state of the next stage; at a
@@ -17,6 +17,7 @@ the tests hold the two equal).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,10 +28,11 @@ from ..conventions import check_vector
 from ..dynamics.result import TaskSpaceDynamics
 from ..exceptions import NumericalError
 from ..kernels import layout
+from ..kernels.closed_loop import STOP_TICK, pinocchio_tick
 from ..kernels.pinocchio_plant import leg_forces_and_records, stage, start
-from ..kernels.plant import ADV_SAMPLE, ADV_STAGE
+from ..kernels.plant import ADV_SAMPLE, ADV_STAGE, entry_point
 from ..kernels.virtual_work import NONFINITE
-from .plant import FusedStepper, Plant, advance_failure, status_error
+from .plant import FusedStepper, Plant, TickArgs, advance_failure, status_error
 
 if TYPE_CHECKING:
     from ..platform import Platform
@@ -38,6 +40,9 @@ if TYPE_CHECKING:
     from .scenarios import Disturbance
 
 __all__ = ["PinocchioPlant", "PinocchioStepper"]
+
+#: The RK4 stages of :meth:`PinocchioPlant.steps` (a tuple: cheaper to iterate than a range).
+_STAGES = (0, 1, 2, 3)
 
 
 def _f64(a: ArrayLike) -> NDArray[np.float64]:
@@ -49,23 +54,27 @@ class PinocchioStepper(FusedStepper):
     one compiled call for the leg forces (through the actuators, if any) and
     the records, and :meth:`PinocchioPlant.steps` (the next sample's
     closed-chain state, screen and ``det(J_p)`` come with the last stage).
-    Same arithmetic as :meth:`PinocchioPlant.rk4_step`."""
+    Same arithmetic as :meth:`PinocchioPlant.rk4_step`. With a controller's
+    compiled tick (:meth:`run_ticks`), the tick joins the first call."""
+
+    runs_ticks = True
 
     def __init__(self, plant: PinocchioPlant, rec, pose, rates, h, substeps, check_workspace, every):
-        self.p = plant.record
+        self.p, self.ch = plant.record, plant.chain
         views = plant.views
-        self._x = views["state"].reshape(12)
+        self._x = views["x"]
         self._start = (np.array(pose, dtype=float), np.array(rates, dtype=float))
         screen = (self.p["inside"], self.p["det"], views["lengths"], views["J_p"])  # ((1,) views, then plain views)
         super().__init__(plant, rec, h, substeps, check_workspace, every, views["state"], views["out"], screen)
         self.x = np.concatenate(self._start)
         self.limit_stats = self.p[0]["limit_stats"]
+        self._tick_call: Callable[..., int] | None = None
 
     def first_sample(self) -> int:
-        return 0 if start(self._start[0], self._start[1], self.p) else ADV_SAMPLE + NONFINITE
+        return 0 if start(self._start[0], self._start[1], self.p, self.ch) else ADV_SAMPLE + NONFINITE
 
     def advance(self, k: int, t: float, u: NDArray[np.float64], final: bool) -> None:
-        code = leg_forces_and_records(k, u, self.h * self.substeps, self.p, self.rec)
+        code = leg_forces_and_records(k, u, self.h * self.substeps, self.p, self.ch, self.rec)
         if code:
             raise advance_failure(code, None, u, t, k, self.h, 0, 0.0)
         if final:
@@ -75,6 +84,58 @@ class PinocchioStepper(FusedStepper):
             self.failed_period(code, s, u, t, k)
         self.next_code = code
         self.x = self._x.copy()
+
+    def run_ticks(self, k: int, n: int, dt: float, tick: TickArgs, max_ticks: int) -> tuple[int, bool]:
+        """:meth:`~stewart_l1.sim.plant.Stepper.run_ticks`: per period the
+        checks of :meth:`sample`, one compiled call for the controller's tick,
+        its estimates' row, the leg forces and the records
+        (:func:`~stewart_l1.kernels.closed_loop.pinocchio_tick`), then
+        :meth:`PinocchioPlant.steps` (the same calls as :meth:`advance`)."""
+        inside, det_view, every, check = self._inside, self._det, self.every, self.check
+        steps, h, substeps, ctrl = self.plant.steps, self.h, self.substeps, tick.controller
+        u = np.empty(6)
+        kind, est_at, st, c, ref, est, period, p, ch, rec = (
+            tick.kind,
+            tick.est_at,
+            tick.state,
+            tick.constants,
+            tick.ref,
+            tick.est,
+            h * substeps,
+            self.p,
+            self.ch,
+            self.rec,
+        )
+        if self._tick_call is None:  # (once per run: the types of a record are slow to find)
+            self._tick_call = entry_point(pinocchio_tick, k, kind, est_at, st, c, u, ref, est, period, p, ch, rec)
+        call, det_prev = self._tick_call, self.det_prev
+        last, ticked = min(n, k + max_ticks - 1), k - 1
+        try:
+            for j in range(k, last + 1):  # (locals only, the tick's arguments spelled out: no tuple per call)
+                if j > k and check:
+                    det = float(det_view[0])
+                    if not inside[0] or j % every == 0 or det * det_prev < 0.0:
+                        return j, False  # (sample() checks it, or raises the crossing)
+                    det_prev = det
+                code = call(j, kind, est_at, st, c, u, ref, est, period, p, ch, rec)
+                if code == STOP_TICK:
+                    return j, True
+                ticked = j
+                if code:
+                    raise advance_failure(code, None, u, j * dt, j, h, 0, 0.0)
+                if j == n:
+                    return n + 1, False
+                code, s = steps(j * dt, h, substeps)
+                if code:
+                    self.failed_period(code, s, u, j * dt, j)  # (raises, but for a failed next sample)
+                    self.next_code = code
+                    return j + 1, False
+            return last + 1, False
+        finally:
+            self.x = self._x.copy()
+            self.det_prev = det_prev
+            if ticked >= k:
+                ctrl.ticked_to(ticked * dt)
 
 
 class PinocchioPlant(Plant):
@@ -98,13 +159,20 @@ class PinocchioPlant(Plant):
         self._platform = platform
         self.kinematics = platform.kinematics
         self.dynamics = platform.dynamics
-        self._energy_data = platform.chain.model.createData()
+        self._energy_data: pin.Data | None = None  # (energy()'s, made on first use: a run's setup is timed)
         # the fused RK4 stages: their record, Pinocchio data, and plain views
         self.model = platform.chain.model
         self.data = self.model.createData()
-        self.record = layout.pinocchio_plant(platform.kinematics.chain_record, self.constants)
-        r = self.record[0]
-        self.views = {name: r[name] for name in ("q", "v", "drift", "tau", "out", "state", "lengths", "J_p")}
+        self.record = layout.pinocchio_plant(self.constants)
+        self.chain = platform.kinematics.chain_record.copy()  # (its own, of the kinematics' record type)
+        r, c = self.record[0], self.chain[0]
+        self.views = {name: r[name] for name in ("tau", "out", "state", "x")}
+        self.views.update({name: c[name] for name in ("q", "v", "drift", "lengths", "J_p")})
+        self._stage: Callable[..., int] | None = None  # (stage()'s entry point, on first use)
+        # (what steps() passes: views of the record and of Pinocchio's data.M and data.nle, made once)
+        views = self.views
+        self._steps_args = (self.model, self.data, self.record, self.chain, views["q"], views["v"])
+        self._steps_args += (self.data.M, self.data.nle)
 
     @property
     def platform(self) -> Platform:
@@ -139,7 +207,7 @@ class PinocchioPlant(Plant):
                 acceleration is not finite.
             numpy.linalg.LinAlgError: a stage's mass matrix is not positive definite.
         """
-        if not start(_f64(pose), _f64(rates), self.record):
+        if not start(_f64(pose), _f64(rates), self.record, self.chain):
             raise NumericalError("the state or its closed-chain state is not finite", "pose, rates")
         self.views["tau"][:] = tau
         code, _ = self.steps(float(t), float(h), 1)
@@ -151,29 +219,28 @@ class PinocchioPlant(Plant):
     def steps(self, t: float, h: float, n: int) -> tuple[int, int]:
         """``n`` RK4 steps of ``h`` [s] from the state ``start``-ed in
         :attr:`record` at ``t`` [s] with its leg forces held; four rounds of
-        Pinocchio's ``crba`` and ``rnea`` and a compiled
+        Pinocchio's ``crba`` and ``nonLinearEffects`` and a compiled
         :func:`~stewart_l1.kernels.pinocchio_plant.stage` each. Returns the
         code of the first failure (0: none; then ``record``'s ``out`` holds
         the last step's pose and rates) and the step it happened in, and
         counts the evaluations."""
-        m, d, p = self.model, self.data, self.record
-        q, v, a0 = self.views["q"], self.views["v"], self.views["drift"]
-        Mf, b0 = d.M, d.tau
-        crba, rnea = pin.crba, pin.rnea
-        code = 0
+        m, d, p, ch, q, v, Mf, nle = self._steps_args
+        crba, nonlinear, call = pin.crba, pin.nonLinearEffects, self._stage
+        if call is None:
+            call = self._stage = entry_point(stage, 0, 0.0, 0.0, Mf, nle, p, ch)
         for j in range(n):
             tj = t + j * h
-            for s in range(4):
+            for s in _STAGES:  # (locals only: this loop is the plant's share of a period in Python)
                 crba(m, d, q)  # data.M: upper triangle
-                rnea(m, d, q, v, a0)  # data.tau = b0
-                code = stage(s, tj, h, Mf, b0, p)
+                nonlinear(m, d, q, v)  # data.nle
+                code = call(s, tj, h, Mf, nle, p, ch)
                 if code:
-                    self.evaluations += s + 1
+                    self.evaluations += 4 * j + s + 1
                     if code >= ADV_SAMPLE and j < n - 1:  # the next step's first stage failed
                         return ADV_STAGE + (code - ADV_SAMPLE), j + 1
                     return code, j
-            self.evaluations += 4
-        return code, n - 1
+        self.evaluations += 4 * n
+        return 0, n - 1
 
     def energy(self, pose: ArrayLike, rates: ArrayLike) -> tuple[float, float]:
         """``(kinetic, potential)`` energy [J] of the whole closed chain (all
@@ -184,5 +251,8 @@ class PinocchioPlant(Plant):
         legs = self.kinematics.legs(pose)
         q = self.kinematics.configuration(pose, legs)
         v = self.kinematics.velocity(pose, self.twist(pose, rates), legs)
-        m, d = self.platform.chain.model, self._energy_data
+        m = self.platform.chain.model
+        if self._energy_data is None:
+            self._energy_data = m.createData()
+        d = self._energy_data
         return float(pin.computeKineticEnergy(m, d, q, v)), float(pin.computePotentialEnergy(m, d, q))
