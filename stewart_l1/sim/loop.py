@@ -440,10 +440,12 @@ def compiled_tick(controller: Any, stepper: Stepper, recorder: Recorder, referen
     """The controller's compiled tick (:meth:`~stewart_l1.control.base.Controller.compiled_tick`,
     after its first step) for the stepper's driver, or ``None`` (the Python
     loop): the stepper has no driver, the controller no compiled tick or a
-    ``step()`` of its own, or the recorder copies its estimates attribute by attribute."""
+    ``step()`` of its own (its ``compiled_tick`` says so: it is the controller's
+    to know which step its kernel replaces), or the recorder copies its
+    estimates attribute by attribute."""
     fn = getattr(controller, "compiled_tick", None)
-    if not stepper.runs_ticks or not callable(fn) or getattr(type(controller), "step", None) is not Controller.step:
-        return None  # (a step() of its own: the Python loop calls it)
+    if not stepper.runs_ticks or not callable(fn):
+        return None
     tick, rows = fn(), recorder.estimate_rows()
     if not isinstance(tick, CompiledTick) or tick.kind not in TICK_KINDS or rows is None:
         return None
