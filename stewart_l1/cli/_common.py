@@ -69,6 +69,15 @@ def positive_float(text: str) -> float:
     return value
 
 
+def comma_list(text: str) -> tuple[str, ...]:
+    """argparse type: a comma-separated list of names (blanks around and empty items dropped),
+    at least one (``"l1, mrac"`` -> ``("l1", "mrac")``)."""
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected a comma-separated list such as a,b, got {text!r}")
+    return names
+
+
 def bounded_int(low: int, high: int):
     """argparse type: an integer in ``[low, high]``."""
 

@@ -7,7 +7,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_json_argument, add_params_argument, nonnegative_int, positive_float, print_json, run_output
+from ._common import (
+    add_json_argument,
+    add_params_argument,
+    comma_list,
+    nonnegative_int,
+    positive_float,
+    print_json,
+    run_output,
+)
 
 NAME = "omct"
 RUN_DIRECTORY = "out"  # the option naming the run directory (checked before the work)
@@ -24,16 +32,9 @@ DESCRIPTION = (
 ORDER = 57
 
 
-def _names(text: str) -> tuple[str, ...]:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    if not names:
-        raise argparse.ArgumentTypeError("expected a comma-separated list")
-    return names
-
-
 def _indices(text: str) -> tuple[int, ...]:
     try:
-        ks = tuple(int(n) for n in _names(text))
+        ks = tuple(int(n) for n in comma_list(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers from 0 to 11, got {text!r}") from None
     if any(not 0 <= k <= 11 for k in ks) or len(set(ks)) < len(ks):
@@ -49,7 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="cueing algorithm: classical (default), predictive, or a parameter TOML file",
     )
     parser.add_argument("--controller", default="both", choices=("l1", "mrac", "both"), help="measurement (b)")
-    parser.add_argument("--tests", type=_names, default=None, metavar="LIST", help="OMCT tests (default all ten)")
+    parser.add_argument("--tests", type=comma_list, default=None, metavar="LIST", help="OMCT tests (default all ten)")
     parser.add_argument(
         "--k", type=_indices, default=None, metavar="LIST", help="frequency indices k of 0.1 10^(k/5) (default 0..11)"
     )

@@ -14,6 +14,7 @@ from ._common import (
     add_scenario_arguments,
     bounded_int,
     checked_scenario,
+    comma_list,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -40,13 +41,6 @@ DESCRIPTION = (
 ORDER = 55
 
 
-def _controllers(text: str) -> tuple[str, ...]:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    if not names:
-        raise argparse.ArgumentTypeError("expected a comma-separated list such as l1,mrac")
-    return names
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--n", type=bounded_int(1, MAX_SAMPLES), default=100, metavar="N", help="number of sampled plants (default 100)"
@@ -66,7 +60,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "stewart_l1/data/uncertainty_default.toml) or 'paper' (the paper platform's absolute one)",
     )
     parser.add_argument(
-        "--controllers", type=_controllers, default=("mrac", "l1"), metavar="LIST", help="controllers (l1,mrac)"
+        "--controllers", type=comma_list, default=("mrac", "l1"), metavar="LIST", help="controllers (l1,mrac)"
     )
     cluster = parser.add_mutually_exclusive_group()
     cluster.add_argument(

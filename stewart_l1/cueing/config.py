@@ -24,9 +24,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import CueingParameterError
+from ..exceptions import CueingError, CueingParameterError
 
-__all__ = ["Field", "MAX_TOML_BYTES", "load_toml", "validate", "validate_table"]
+__all__ = ["Field", "MAX_TOML_BYTES", "cueing_file_kind", "load_toml", "validate", "validate_table"]
 
 #: Largest cueing TOML read [bytes].
 MAX_TOML_BYTES = 1024 * 1024
@@ -197,3 +197,29 @@ def load_toml(source: str | Path | Mapping[str, Any] | None, shipped: Mapping[st
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise _fail(f"malformed TOML in {origin}: {exc}", None) from None
+
+
+#: The tables that tell a cueing parameter file's kind apart (each kind's own; see
+#: :mod:`stewart_l1.cueing.classical` and :mod:`stewart_l1.cueing.mpc`).
+PREDICTIVE_TABLES = ("horizon", "target")
+CLASSICAL_TABLES = ("translation", "tilt", "scaling")
+
+
+def cueing_file_kind(data: Mapping[str, Any], origin: str) -> str:
+    """``"predictive"`` or ``"classical"``: the kind of a cueing parameter file's
+    parsed TOML ``data`` (read from ``origin``, named in the error), told apart by
+    its tables: ``[horizon]`` / ``[target]`` predictive, else ``[translation]`` /
+    ``[tilt]`` / ``[scaling]`` classical. The file's own loader then validates it
+    (a stray table of the other kind is refused there).
+
+    Raises:
+        CueingError: a file with none of these tables (neither kind).
+    """
+    if any(t in data for t in PREDICTIVE_TABLES):
+        return "predictive"
+    if any(t in data for t in CLASSICAL_TABLES):
+        return "classical"
+    raise CueingError(
+        f"{str(origin)[:200]}: neither a classical ([translation], [tilt]) nor a predictive "
+        "([horizon], [target]) cueing file"
+    )

@@ -188,7 +188,7 @@ class OmctSpec:
         for name in ("settle_s", "min_fit_s", "lead_s"):
             object.__setattr__(self, name, _seconds(getattr(self, name), name, 0.0, 1e4))
         params_from_dict(dict(self.params))  # validated here, not on every worker
-        make_cueing(self)  # the algorithm's set too
+        _spec_cueing(self)  # the algorithm's set too
 
     @property
     def platform_name(self) -> str:
@@ -220,24 +220,26 @@ class OmctSpec:
 
 def cueing_source(source: str | Path | None) -> tuple[str, dict[str, Any] | None]:
     """``(cueing, cueing_params)`` of an :class:`OmctSpec` from ``"classical"``
-    (default), ``"predictive"`` (or ``"mpc"``), or a parameter TOML file (a
-    predictive set when it has a ``[horizon]`` table, else a classical one; read bounded).
+    (default), ``"predictive"`` (or ``"mpc"``), a shipped classical set's name, or a
+    parameter TOML file (read bounded), told apart as :func:`.session.make_cueing`
+    does (:func:`.config.cueing_file_kind`).
 
     Raises:
-        CueingParameterError: a file that is missing, unreadable, too large or not TOML.
+        CueingParameterError: a file that is missing, unreadable, too large or not TOML;
+        CueingError: a file of neither kind.
     """
     from .classical import CLASSICAL_SETS
-    from .config import load_toml
+    from .config import cueing_file_kind, load_toml
 
     if source is None or source == "classical":
         return "classical", None
     if source in ("predictive", "mpc"):
         return "predictive", None
     data = load_toml(source, CLASSICAL_SETS, "cueing parameter")
-    return ("predictive" if "horizon" in data else "classical"), data
+    return cueing_file_kind(data, str(source)), data
 
 
-def make_cueing(spec: OmctSpec) -> Any:
+def _spec_cueing(spec: OmctSpec) -> Any:
     """The spec's cueing algorithm for its platform (with the platform's workspace scales)."""
     from .classical import ClassicalWashout
     from .mpc import PredictiveCueing
@@ -271,7 +273,7 @@ def _build(spec: OmctSpec) -> tuple[Any, dict[str, Any], Any]:
     from ..platform import Platform
     from .closed_loop import ClosedLoopFollower
 
-    mca = make_cueing(spec)
+    mca = _spec_cueing(spec)
     platform = Platform(params_from_dict(dict(spec.params)))
     options: dict[str, Any] = {"record_estimates": False}  # (the adaptive estimates are not used here)
     if spec.actuator is not None:

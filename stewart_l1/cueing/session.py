@@ -52,7 +52,7 @@ from .base import CueingAlgorithm
 from .classical import ClassicalWashout, load_classical
 from .closed_loop import ClosedLoopFollower
 from .command import CommandedMotion
-from .config import load_toml
+from .config import cueing_file_kind, load_toml
 from .cue import command_cue, simulator_cue
 from .frames import STANDARD_GRAVITY, cueing_conventions
 from .limits import CueingLimits, check_motion, cueing_limits
@@ -85,14 +85,9 @@ def make_cueing(cueing: str | Path | CueingAlgorithm, platform: Platform) -> Cue
     if cueing == "mpc":
         return PredictiveCueing(platform=params)
     data = load_toml(Path(cueing), {}, "cueing parameter")
-    if "horizon" in data or "target" in data:
+    if cueing_file_kind(data, str(cueing)) == "predictive":
         return PredictiveCueing(load_mpc(data), platform=params)
-    if "translation" in data or "tilt" in data or "scaling" in data:
-        return ClassicalWashout(load_classical(data, params))
-    raise CueingError(
-        f"{str(cueing)[:200]}: neither a classical ([translation], [tilt]) nor a predictive "
-        "([horizon], [target]) cueing file"
-    )
+    return ClassicalWashout(load_classical(data, params))
 
 
 @dataclass

@@ -27,7 +27,8 @@ from stewart_l1.cueing import (
 )
 from stewart_l1.cueing.closed_loop import ClosedLoopFollower
 from stewart_l1.cueing.omct_figures import omct_summary
-from stewart_l1.cueing.omct_study import COLUMNS, OmctSpec, load_omct, run_omct_study
+from stewart_l1.cueing.omct_study import COLUMNS, OmctSpec, cueing_source, load_omct, run_omct_study
+from stewart_l1.cueing.session import make_cueing
 from stewart_l1.exceptions import CueingError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -219,4 +220,37 @@ def test_cli_bad_input(tmp_path, capsys, argv, message):
     assert main(["omct", *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0] and "Traceback" not in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_cueing_files_are_told_apart_as_the_session_does(tmp_path, capsys):
+    """`omct --cueing FILE` and `cue --cueing FILE` read a file by the same rule
+    (:func:`stewart_l1.cueing.config.cueing_file_kind`): a predictive file with
+    only a [target] table is predictive for both (the OMCT once took anything
+    without [horizon] for classical), and a file of neither kind is one line, exit 2."""
+    from importlib import resources
+
+    from stewart_l1.cueing import ClassicalWashout, PredictiveCueing
+    from stewart_l1.platform import load_platform
+
+    paper = load_platform("paper")
+    shipped = resources.files("stewart_l1.data")
+    files = {
+        "classical": shipped.joinpath("cueing_classical.toml").read_text(),
+        "predictive": shipped.joinpath("cueing_mpc.toml").read_text(),
+        "target-only": "[target]\nspecific_force_gain = [0.5, 0.5, 0.5]\n",
+    }
+    built = {"classical": ClassicalWashout, "predictive": PredictiveCueing}
+    for name, text in files.items():
+        (tmp_path / f"{name}.toml").write_text(text)
+        kind, data = cueing_source(tmp_path / f"{name}.toml")
+        assert kind == ("classical" if name == "classical" else "predictive") and data is not None
+        assert isinstance(make_cueing(tmp_path / f"{name}.toml", paper), built[kind])
+    assert cueing_source("simona")[0] == "classical"  # a shipped classical set by name
+    (tmp_path / "neither.toml").write_text('[meta]\nname = "neither"\n')
+    with pytest.raises(CueingError, match="neither a classical"):
+        make_cueing(tmp_path / "neither.toml", paper)
+    assert main(["omct", "--cueing", str(tmp_path / "neither.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "CueingError" in err[0] and "neither a classical" in err[0], err
     assert not (tmp_path / "o").exists()
