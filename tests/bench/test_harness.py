@@ -25,7 +25,6 @@ from stewart_l1.bench.harness import (
     splice_readme,
     time_cases,
 )
-from stewart_l1.bench.studies import robustness_benchmark
 from stewart_l1.cli import main
 from stewart_l1.exceptions import OutputError
 from stewart_l1.io.rundir import verify_run_directory
@@ -173,12 +172,12 @@ def test_cli_bench_quick_with_params(tmp_path, capsys):
     assert report["studies"] is None  # (--quick: the study benchmark is not run)
 
 
-def test_the_table_carries_the_study_benchmark_and_its_verdicts():
+def test_the_table_carries_the_study_benchmark_and_its_verdicts(study_benchmark):
     report = run_suite(tiny=True, rounds=1)
-    report["studies"] = robustness_benchmark(n=2, duration=0.05)
+    report["studies"] = study_benchmark  # (robustness_benchmark(n=4, duration=0.05): tests/bench/conftest.py)
     report["targets"] += report["studies"]["targets"]
     table = format_table(report)
-    assert "| robustness study | workers |" in table and "2 samples x 2 controllers, 0.05 s step | 1 |" in table
+    assert "| robustness study | workers |" in table and "4 samples x 2 controllers, 0.05 s step | 1 |" in table
     assert "parallel efficiency 1 -> 2 workers" in table and "THE TABLES" not in table
 
 
