@@ -31,6 +31,7 @@ unwritable HOME, ``--debug``) run as separate processes at the end.
 from __future__ import annotations
 
 import collections
+import contextlib
 import io
 import json
 import os
@@ -499,6 +500,10 @@ WORKER = textwrap.dedent(
     from stewart_l1.cli import main
     from stewart_l1.cli.app import build_parser
     build_parser()  # every command imported once: a case's time is its own work, not the imports
+    try:
+        import distributed  # noqa: F401  (as the robustness cases' scheduler checks would, on their first)
+    except ImportError:
+        pass
 
     def snapshot(root):
         return sorted((str(p), p.lstat().st_mtime_ns) for p in Path(root).rglob("*"))
@@ -634,8 +639,31 @@ class _Pool:
         return results
 
 
+def _warm_kernel_cache(directory: Path) -> None:
+    """One valid short ``simulate`` and one reference check of a pose outside the workspace
+    here, before the workers start: the kernels the refused runs reach (the scenario's path
+    check, the plant, both controllers, the reference's dynamics) are compiled into the kernel
+    cache once, so a worker's case loads them. A case's time is its own work, not a cold
+    compilation: on a fresh clone with this module first, ``validate --reference`` of a pose
+    outside took 15.9 CPU s (> :data:`MAX_SECONDS`) and a `simulate` case more than
+    :data:`HANG_AFTER` on a loaded machine; run after the other tests had compiled them (the
+    order of a serial run), they passed."""
+    from stewart_l1.cli import main
+
+    ref = directory / "outside.json"
+    ref.write_text(_reference_texts()["ref_outside"])
+    runs = [
+        (["simulate", "--duration", "0.01", "--plant", "virtual-work", "--no-plot", "--out", str(directory / "s")], 0),
+        (["validate", "--out", str(directory / "v"), "--quick", "--starts", "1", "--reference", str(ref)], 2),
+    ]
+    for argv, code in runs:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            assert main(argv) == code, argv
+
+
 @pytest.fixture(scope="module")
 def results(files, banner_server, tmp_path_factory) -> dict[str, dict]:
+    _warm_kernel_cache(tmp_path_factory.mktemp("warm"))
     base = tmp_path_factory.mktemp("cases")
     inputs = str(files["a_file"].parent)
     names = {k: str(v) for k, v in files.items()}
