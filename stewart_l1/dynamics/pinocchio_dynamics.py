@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike
 
 from ..conventions import as_vector6, check_vector, cross, skew, twist_from_pose_rates
 from ..exceptions import NumericalError
+from ..kernels._jit import CompiledCall
 from ..kernels.chain_state import closed_chain_state
 from ..kernels.plant import workspace_screen_at
 from ..kernels.projection import (
@@ -56,7 +57,6 @@ from ..kernels.projection import (
     ROW_M,
     ROW_POSE,
     ROW_TWIST,
-    CompiledCall,
     forward,
     project,
 )

@@ -47,11 +47,14 @@ from pathlib import Path
 from typing import Any
 
 import numba
+import numpy as np
 from numba import njit
 
 __all__ = [
     "CACHE_DIR",
     "CacheWarning",
+    "CompiledCall",
+    "entry_point",
     "kernel",
     "preload",
     "private_directory",
@@ -458,3 +461,56 @@ def preload(*modules: str) -> int:
                 except Exception:  # noqa: BLE001 - a cache that does not load is loaded at the first call
                     pass
     return loaded
+
+
+# ------------------------------------------------------------ entry points
+def _type_key(a: Any) -> tuple:
+    """What numba's type of the argument ``a`` depends on (cheap to find)."""
+    if isinstance(a, np.ndarray):
+        f = a.flags
+        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    return (type(a),)
+
+
+_ENTRY_POINTS: dict[tuple, Callable[..., Any]] = {}
+
+
+def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled entry point of the kernel ``dispatcher`` for the types of
+    ``args`` (compiled, or loaded from the cache, now if need be), cached per
+    argument types. A call through it skips numba's type dispatch (about
+    0.3 us of the ~0.6 us a call with record arguments costs from Python;
+    ``numba.typeof`` of a record array alone takes milliseconds, paid once
+    here): for a hot path that passes arguments of exactly those types every
+    time (the same arrays and records, Python ints and floats). The entry
+    point checks dtypes, not shapes, layouts or flags: the caller must."""
+    key = (id(dispatcher), *(_type_key(a) for a in args))
+    call = _ENTRY_POINTS.get(key)
+    if call is None:
+        sig = tuple(numba.typeof(a) for a in args)
+        if sig not in dispatcher.overloads:
+            dispatcher.compile(sig)
+        call = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
+    return call
+
+
+class CompiledCall:
+    """A kernel called from a Python hot path through its compiled entry point
+    (:func:`entry_point` of the first call's argument types).
+
+    The first call goes through numba's dispatcher (compiling or loading the
+    specialisation); every later ``call`` is that specialisation's entry
+    point, without type resolution (``stewart-l1 bench``'s ``tsd`` and ``fd``
+    rows). The caller passes exactly the types of the first call (arrays of
+    the same dtypes, dimensions and layouts, tested before the call)."""
+
+    __slots__ = ("_dispatcher", "call")
+
+    def __init__(self, dispatcher: Any):
+        self._dispatcher = dispatcher
+        self.call: Callable[..., Any] = self._first
+
+    def _first(self, *args: Any) -> Any:
+        out = self._dispatcher(*args)
+        self.call = entry_point(self._dispatcher, *args)
+        return out

@@ -41,10 +41,7 @@ Arguments: ``pc`` a :data:`~.layout.CONSTANTS` record, ``w`` a
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any
 
-import numba
 import numpy as np
 
 from ..conventions import SIMULATION_EULER_COS_MIN
@@ -61,7 +58,6 @@ __all__ = [
     "actuate",
     "advance",
     "commanded_leg_forces",
-    "entry_point",
     "forward",
     "leg_forces",
     "leg_forces_into",
@@ -95,34 +91,6 @@ ADVANCE_CODES = {
     "stage": ADV_STAGE,
     "sample": ADV_SAMPLE,
 }
-
-
-def _type_key(a: Any) -> tuple:
-    """What numba's type of the argument ``a`` depends on (cheap to find)."""
-    if isinstance(a, np.ndarray):
-        f = a.flags
-        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
-    return (type(a),)
-
-
-_ENTRY_POINTS: dict[tuple, Callable[..., Any]] = {}
-
-
-def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
-    """The compiled entry point of the kernel ``dispatcher`` for the types of
-    ``args`` (compiled, or loaded from the cache, now if need be). A call
-    through it skips numba's type dispatch (a third of the ~0.6 us a call
-    with record arguments costs from Python): for a hot loop that passes
-    arguments of exactly those types every time (the same arrays and records,
-    Python ints and floats)."""
-    key = (id(dispatcher), *(_type_key(a) for a in args))
-    call = _ENTRY_POINTS.get(key)
-    if call is None:  # (numba.typeof of a record array takes milliseconds: once per argument types)
-        sig = tuple(numba.typeof(a) for a in args)
-        if sig not in dispatcher.overloads:
-            dispatcher.compile(sig)
-        call = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
-    return call
 
 
 @kernel

@@ -24,9 +24,6 @@ row each), so a result costs one allocation.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
-
 import numpy as np
 
 from ._jit import kernel
@@ -34,7 +31,6 @@ from .forward import actuator_force, solve_mass
 
 __all__ = [
     "RESULT_ROWS",
-    "CompiledCall",
     "ROW_CXD",
     "ROW_G",
     "ROW_J_P",
@@ -52,37 +48,6 @@ __all__ = [
 ROW_M, ROW_J_P, ROW_CXD, ROW_G, ROW_LENGTHS, ROW_POSE, ROW_TWIST = 0, 6, 12, 13, 14, 15, 16
 #: Row count of the result array.
 RESULT_ROWS = 17
-
-
-class CompiledCall:
-    """A kernel called from a Python hot path through its compiled entry point.
-
-    The first call goes through numba's dispatcher (compiling or loading the
-    specialisation for the arguments' types); every later call skips the
-    dispatcher's type resolution (about 0.3 us less per call: ``stewart-l1
-    bench``'s ``tsd`` and ``fd`` rows) by calling that specialisation's entry
-    point directly.
-
-    The entry point does not check array shapes, layouts or flags: the caller
-    passes exactly the types of the first call (arrays of the same dtypes,
-    dimensions and layouts, tested before the call). When numba offers no
-    entry point the dispatcher is called every time.
-    """
-
-    __slots__ = ("_dispatcher", "call")
-
-    def __init__(self, dispatcher: Any):
-        self._dispatcher = dispatcher
-        self.call: Callable[..., Any] = self._first
-
-    def _first(self, *args: Any) -> Any:
-        out = self._dispatcher(*args)
-        try:
-            types = tuple(self._dispatcher.typeof_pyval(a) for a in args)
-            self.call = self._dispatcher.overloads[types].entry_point
-        except (AttributeError, KeyError, TypeError):  # pragma: no cover - another numba layout
-            self.call = self._dispatcher
-        return out
 
 
 @kernel

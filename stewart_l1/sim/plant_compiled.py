@@ -27,8 +27,9 @@ from ..conventions import check_vector, rotation_from_euler
 from ..dynamics.reference import check_leg_model
 from ..dynamics.result import TaskSpaceDynamics
 from ..kernels import layout
+from ..kernels._jit import entry_point
 from ..kernels.closed_loop import STOP_TICK, drive
-from ..kernels.plant import ADV_SAMPLE, advance, entry_point, forward, rk4, sample
+from ..kernels.plant import ADV_SAMPLE, advance, forward, rk4, sample
 from ..kernels.rotation import trig
 from ..kernels.virtual_work import NONFINITE, OK, vw_dynamics
 from ..model.params import PlatformParams

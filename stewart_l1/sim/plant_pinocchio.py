@@ -28,9 +28,10 @@ from ..conventions import check_vector
 from ..dynamics.result import TaskSpaceDynamics
 from ..exceptions import NumericalError
 from ..kernels import layout
+from ..kernels._jit import entry_point
 from ..kernels.closed_loop import STOP_TICK, pinocchio_tick
 from ..kernels.pinocchio_plant import leg_forces_and_records, stage, start
-from ..kernels.plant import ADV_SAMPLE, ADV_STAGE, entry_point
+from ..kernels.plant import ADV_SAMPLE, ADV_STAGE
 from ..kernels.virtual_work import NONFINITE
 from .plant import FusedStepper, Plant, TickArgs, advance_failure, status_error
 

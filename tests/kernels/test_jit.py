@@ -281,3 +281,22 @@ def test_preload_loads_the_cached_specialisations_without_a_call(tmp_path):
     assert float(run("call")[0]) == pytest.approx(8.0)
     loaded, signatures = map(int, run("preload"))
     assert loaded >= 1 and signatures == 1  # (cond1_6 and the callees it compiled and saved)
+
+
+def test_entry_point_is_cached_per_argument_types_and_computes_the_kernels_result():
+    """``entry_point``: one compiled entry point per dispatcher and argument types
+    (the same callable again for arrays of the same types, another for another
+    layout), giving the dispatcher's result."""
+    from stewart_l1.kernels._jit import entry_point
+    from stewart_l1.kernels.rotation import trig
+
+    pose, cs, direct = np.array([0.1, -0.2, 0.5, 0.3, -0.4, 0.2]), np.empty(6), np.empty(6)
+    call = entry_point(trig, pose, cs)
+    assert entry_point(trig, pose.copy(), np.empty(6)) is call
+    assert entry_point(trig, pose[::-1][::-1].copy(), np.empty(6)) is call
+    read_only = pose.copy()
+    read_only.flags.writeable = False
+    assert entry_point(trig, read_only, cs) is not call  # (numba types the read-only flag)
+    call(pose, cs)
+    trig(pose, direct)
+    np.testing.assert_array_equal(cs, direct)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from stewart_l1.kernels._jit import CompiledCall
 from stewart_l1.kernels.projection import (
     RESULT_ROWS,
     ROW_CXD,
@@ -14,7 +15,6 @@ from stewart_l1.kernels.projection import (
     ROW_M,
     ROW_POSE,
     ROW_TWIST,
-    CompiledCall,
     forward,
     project,
 )
