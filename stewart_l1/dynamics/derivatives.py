@@ -217,7 +217,7 @@ def _raise_for_status(status: int, pose: NDArray[np.float64]) -> None:
 def _inputs(*pairs: tuple[ArrayLike | None, str]) -> list[NDArray[np.float64]]:
     """Each ``(value, name)`` as a float (6,) array (``None``: zeros); the
     kernels check finiteness (then :func:`_name_nonfinite` names the culprit)."""
-    return [_ZERO6 if value is None else as_vector6(value, name) for value, name in pairs]
+    return [np.zeros(6) if value is None else as_vector6(value, name) for value, name in pairs]
 
 
 def _name_nonfinite(status: int, named: dict[str, NDArray[np.float64]]) -> None:
@@ -230,7 +230,7 @@ def _name_nonfinite(status: int, named: dict[str, NDArray[np.float64]]) -> None:
 
 def _checked(*pairs: tuple[ArrayLike | None, str]) -> list[NDArray[np.float64]]:
     """Each ``(value, name)`` as a finite float (6,) array (``None``: zeros)."""
-    return [_ZERO6 if value is None else check_vector(value, 6, name) for value, name in pairs]
+    return [np.zeros(6) if value is None else check_vector(value, 6, name) for value, name in pairs]
 
 
 def _check_gimbal(pose: NDArray[np.float64]) -> None:

@@ -204,10 +204,11 @@ def status_error(status: int) -> Exception:
 
 def vec6(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """A float (6,) array: the input itself when it already is one (the hot
-    path: the kernels check finiteness), else the checked copy of
+    path: the kernels check finiteness; a read-only one copied, as numba
+    specialises a kernel on the flag), else the checked copy of
     :func:`~stewart_l1.conventions.check_vector`."""
     if type(value) is np.ndarray and value.dtype is _F64 and value.shape == (6,):
-        return value
+        return value if value.flags.writeable else value.copy()
     return check_vector(value, 6, name)
 
 
