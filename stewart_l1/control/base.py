@@ -214,6 +214,15 @@ class Controller(ABC):
         and on the readable path): the loop calls :meth:`step`."""
         return None
 
+    def _ticks_as(self, owner: type) -> bool:
+        """Whether ``owner``'s compiled kernel is this controller's step now (for
+        :meth:`compiled_tick`): compiled, stepped since the last reset, and
+        neither :meth:`_control_compiled` nor :meth:`step` overridden below
+        ``owner`` (a subclass with a law or a step of its own keeps its step)."""
+        cls = type(self)
+        own = cls._control_compiled is not owner._control_compiled or cls.step is not owner.step
+        return self._compiled and self.t is not None and not own
+
     def ticked_to(self, t: float) -> None:
         """The ticks up to ``t`` [s] were run by :meth:`compiled_tick`'s kernel
         (the next :meth:`step` is then expected at ``t + dt``)."""

@@ -285,10 +285,8 @@ class L1AdaptiveController(Controller):
         (:meth:`~stewart_l1.control.base.Controller.compiled_tick`):
         :func:`~stewart_l1.kernels.controllers.l1_step_kernel` on the state and
         constant buffers; ``None`` on the reference path or before the first step."""
-        cls = type(self)
-        own_law = cls._control_compiled is not L1AdaptiveController._control_compiled
-        if not self._compiled or self.t is None or own_law or cls.step is not L1AdaptiveController.step:
-            return None  # (a subclass with a law or a step() of its own keeps its step)
+        if not self._ticks_as(L1AdaptiveController):
+            return None
         if not (self.estimator.attached_to(self._views) and self.law.attached_to(self._u_view)):
             self._bind_state()  # (as step() does: the parts were stepped or reset on their own)
         return CompiledTick("l1", self._state, self._const)

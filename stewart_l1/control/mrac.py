@@ -302,10 +302,8 @@ class MRACController(Controller):
         (:meth:`~stewart_l1.control.base.Controller.compiled_tick`):
         :func:`~stewart_l1.kernels.controllers.mrac_step_kernel` on the state and
         constant buffers; ``None`` on the reference path or before the first step."""
-        cls = type(self)
-        own_law = cls._control_compiled is not MRACController._control_compiled
-        if not self._compiled or self.t is None or own_law or cls.step is not MRACController.step:
-            return None  # (a subclass with a law or a step() of its own keeps its step)
+        if not self._ticks_as(MRACController):
+            return None
         v = self._views
         if self._K is not v[0] or self._F is not v[1] or self._delta is not v[2] or self._x_m is not v[3]:
             self._bind_state()  # (as step() does: attributes replaced from outside)
