@@ -12,6 +12,8 @@ version is made of many small array operations, each with its call overhead;
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._jit import kernel
@@ -31,8 +33,8 @@ def closed_chain_state(pose, twist, chain):
 
     Returns False when ``pose`` or ``twist`` has a NaN or inf entry (the
     outputs are then undefined). Every row of ``S`` and ``drift`` is written;
-    an overflow leaves inf or NaN entries, and a leg of exactly zero length
-    raises ``ZeroDivisionError`` (numba's Python error model).
+    an overflow leaves inf or NaN entries, and a leg of (numerically) zero
+    length NaN rows (:func:`~.legs.leg_geometry`'s ``ok``).
     """
     w = chain[0]
     for k in range(6):
@@ -127,7 +129,8 @@ def _legs(pose, twist, R, w):
         ds2 = (c2, s1 * s2, -c1 * s2)
         t1 = vmat(R_u, ds1)
         t2 = vmat(R_u, ds2)
-        inv1 = 1.0 / (l * c2 * c2)
+        den1 = l * c2 * c2
+        inv1 = 1.0 / den1 if den1 != 0.0 else math.nan  # (cos q2 = 0: the joint's singularity, NaN rows)
         rows = _set_row(S, idx_v[12 + i], s, b)
         rows += _set_row(S, idx_v[i], (t1[0] * inv1, t1[1] * inv1, t1[2] * inv1), b)
         rows += _set_row(S, idx_v[6 + i], (t2[0] * il, t2[1] * il, t2[2] * il), b)
@@ -137,21 +140,23 @@ def _legs(pose, twist, R, w):
         lr = leg_rates(s, il, u)
         l_dot, sd = lr.l_dot, lr.s_dot
         l_ddot = vdot(s, ab) + l * vdot(sd, sd)
+        ld = l if lg.ok else math.nan  # (a zero-length leg: NaN rows, not a division by zero)
         sdd = (
-            (ab[0] - l_ddot * s[0] - 2.0 * l_dot * sd[0]) / l,
-            (ab[1] - l_ddot * s[1] - 2.0 * l_dot * sd[1]) / l,
-            (ab[2] - l_ddot * s[2] - 2.0 * l_dot * sd[2]) / l,
+            (ab[0] - l_ddot * s[0] - 2.0 * l_dot * sd[0]) / ld,
+            (ab[1] - l_ddot * s[1] - 2.0 * l_dot * sd[1]) / ld,
+            (ab[2] - l_ddot * s[2] - 2.0 * l_dot * sd[2]) / ld,
         )
         sd_u = vmat_t(R_u, sd)
         sdd_u = vmat_t(R_u, sdd)
-        qd1 = vdot(ds1, sd_u) / (c2 * c2)
+        c22 = c2 * c2 if c2 > 0.0 else math.nan
+        qd1 = vdot(ds1, sd_u) / c22
         qd2 = vdot(ds2, sd_u)
         h0 = -s2 * qd2 * qd2
         h1 = s1 * c2 * qd1 * qd1 + 2.0 * c1 * s2 * qd1 * qd2 + s1 * c2 * qd2 * qd2
         h2 = -c1 * c2 * qd1 * qd1 + 2.0 * s1 * s2 * qd1 * qd2 - c1 * c2 * qd2 * qd2
         e = (sdd_u[0] - h0, sdd_u[1] - h1, sdd_u[2] - h2)
         a0[idx_v[12 + i]] = l_ddot
-        a0[idx_v[i]] = vdot(ds1, e) / (c2 * c2)
+        a0[idx_v[i]] = vdot(ds1, e) / c22
         a0[idx_v[6 + i]] = vdot(ds2, e)
         # the joint rates, v = S twist on these rows (t1, t2 are orthogonal to s)
         vel[idx_v[12 + i]] = l_dot

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from stewart_l1.kernels.chain_state import closed_chain_state, closed_chain_state_finite
 from stewart_l1.kernels.rotation import trig
@@ -56,3 +57,29 @@ def test_checked_kernel_writes_the_same_state_and_reports_non_finite_rows(platfo
     assert not closed_chain_state_finite(pose, huge, cs, checked)
     assert closed_chain_state_finite(pose, np.zeros(6), cs, checked)
     assert not closed_chain_state_finite(pose, np.full(6, np.nan), cs, checked)
+
+
+def test_a_zero_length_leg_gives_nan_rows_and_a_typed_error(platform):
+    """A pose that puts a platform anchor on its base anchor (leg 0 of length 0):
+    the kernels write NaN rows for that leg instead of raising numba's
+    ZeroDivisionError, the checked kernel reports them, and the public dynamics
+    raise a StewartL1Error (the pose is far outside any workspace, but the API
+    must still refuse it cleanly)."""
+    from stewart_l1.exceptions import StewartL1Error
+
+    kin = platform.kinematics
+    home = platform.params.home_pose.copy()
+    legs = kin.legs(home)
+    pose = home.copy()
+    pose[:3] -= legs.lengths[0] * legs.s[0]  # (the c.o.g. moved by minus leg 0's vector: that leg's length is 0)
+    with np.errstate(invalid="ignore"):  # (the readable leg directions divide by that length)
+        assert abs(kin.leg_lengths(pose)[0]) < 1e-12
+    record = kin.chain_record.copy()
+    twist = np.array([0.1, -0.2, 0.05, 0.3, 0.1, -0.2])
+    assert closed_chain_state(pose, twist, record)  # (False is kept for non-finite inputs)
+    assert np.isnan(record[0]["S"]).any() and np.isnan(record[0]["drift"]).any()
+    cs = np.empty(6)
+    trig(pose, cs)
+    assert not closed_chain_state_finite(pose, twist, cs, record)
+    with pytest.raises(StewartL1Error):
+        platform.task_space_dynamics(pose, twist)
