@@ -84,16 +84,13 @@ def _set_row(S, row, t, b):
 
 @kernel
 def _legs(pose, twist, R, w):
-    """The leg rows of :func:`closed_chain_state`: ``q``, ``S``, ``drift`` of
-    the universal joints and actuators, ``J_p`` and the leg lengths, from the
-    leg kinematics of :mod:`.legs` (``R``: the 9-tuple of
-    :func:`~.rotation.rotation_entries`).
-
-    The joint angles ``R_U^T s = Rx(q1) Ry(q2) e_z = [s2, -s1 c2, c1 c2]``
-    give ``q2 = arcsin`` and ``q1 = atan2``; their cosines and sines are read
-    off the same vector (``c2 = |(su1, su2)| >= 0``), not recomputed.
-    Returns the finiteness probe of the rows (0.0 when every entry written
-    is finite, NaN otherwise: :func:`closed_chain_state_finite`)."""
+    """The leg rows of :func:`closed_chain_state` (``q``, ``S``, ``drift`` of the
+    universal joints and actuators, ``J_p``, the lengths) from :mod:`.legs`
+    (``R``: the 9-tuple of :func:`~.rotation.rotation_entries`). The joint
+    angles ``R_U^T s = Rx(q1) Ry(q2) e_z = [s2, -s1 c2, c1 c2]`` give ``q2 =
+    arcsin``, ``q1 = atan2``, their cosines and sines read off the same vector
+    (``c2 = |(su1, su2)| >= 0``). Returns the rows' finiteness probe (0.0 when
+    every entry written is finite, else NaN: :func:`closed_chain_state_finite`)."""
     q, S, a0, J_p, lengths, vel = w.q, w.S, w.drift, w.J_p, w.lengths, w.v
     idx_q, idx_v = w.idx_q, w.idx_v
     v = (twist[0], twist[1], twist[2])
