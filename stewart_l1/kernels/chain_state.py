@@ -37,15 +37,10 @@ def closed_chain_state(pose, twist, chain):
     length NaN rows (:func:`~.legs.leg_geometry`'s ``ok``).
     """
     w = chain[0]
-    for k in range(6):
-        if not (np.isfinite(pose[k]) and np.isfinite(twist[k])):
-            return False
-        w.pose[k] = pose[k]
-        w.twist[k] = twist[k]
+    if not _store_inputs(pose, twist, w):
+        return False
     trig(pose, w.cs)
-    rotation(w.cs, w.R)
-    _legs(pose, twist, rotation_entries(w.cs), w)
-    _free_flyer(pose, twist, w.R, w.idx_q[18], w.idx_v[18], w.q, w.S, w.drift, w.v)
+    _rows(pose, twist, w)
     return True
 
 
@@ -58,16 +53,31 @@ def closed_chain_state_finite(pose, twist, cs, chain):
     probed as it is written (``x * 0`` is 0 for a finite ``x``, NaN for an
     infinite or NaN one), not scanned again afterwards."""
     w = chain[0]
+    if not _store_inputs(pose, twist, w):
+        return False
+    for k in range(6):
+        w.cs[k] = cs[k]
+    return _rows(pose, twist, w) == 0.0
+
+
+@kernel(inline="always")
+def _store_inputs(pose, twist, w):
+    """``pose`` and ``twist`` into the record ``w``; False at the first NaN or inf entry."""
     for k in range(6):
         if not (np.isfinite(pose[k]) and np.isfinite(twist[k])):
             return False
         w.pose[k] = pose[k]
         w.twist[k] = twist[k]
-        w.cs[k] = cs[k]
+    return True
+
+
+@kernel(inline="always")
+def _rows(pose, twist, w):
+    """``R`` from the cosines and sines ``w.cs``, then every row of the state
+    (:func:`_legs`, :func:`_free_flyer`); their finiteness probe (0.0: finite)."""
     rotation(w.cs, w.R)
     probe = _legs(pose, twist, rotation_entries(w.cs), w)
-    probe += _free_flyer(pose, twist, w.R, w.idx_q[18], w.idx_v[18], w.q, w.S, w.drift, w.v)
-    return probe == 0.0
+    return probe + _free_flyer(pose, twist, w.R, w.idx_q[18], w.idx_v[18], w.q, w.S, w.drift, w.v)
 
 
 @kernel(inline="always")
