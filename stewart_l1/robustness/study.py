@@ -233,19 +233,15 @@ def _check_address(address: str, timeout: float) -> None:
 
 @contextlib.contextmanager
 def _threads_block_sigint():
-    """SIGINT blocked in this thread while the local cluster starts its threads.
-
-    A thread inherits its creator's signal mask, and a process the mask of the
-    thread that forks it, across ``exec``: the cluster's event-loop thread (and
-    through it every worker process it spawns) keeps SIGINT blocked, so a
-    Ctrl-C of the terminal's process group never reaches the workers (nor
-    prints their tracebacks); this process's main thread gets it, and ends
-    them. A SIGINT that comes while the cluster starts is held pending, not
-    lost: it is delivered when the block ends. (Ignoring SIGINT instead, while
-    the workers spawn, dropped a Ctrl-C that came in that window: the study ran
-    on.) The multiprocessing resource tracker is started first, here: started
-    later from the loop thread, it would unblock SIGINT there. A no-op outside
-    the main thread or without POSIX thread masks."""
+    """SIGINT blocked in this thread while the local cluster starts its threads. A thread inherits
+    its creator's signal mask, and a process the mask of the thread that forks it, across ``exec``:
+    the cluster's event-loop thread (and every worker process it spawns) keeps SIGINT blocked, so a
+    Ctrl-C of the terminal's process group never reaches the workers (nor prints their tracebacks);
+    this process's main thread gets it, and ends them. A SIGINT while the cluster starts is held
+    pending, not lost: delivered when the block ends. (Ignoring SIGINT instead dropped a Ctrl-C
+    that came in that window: the study ran on.) The resource tracker is started first, here:
+    started later from the loop thread, it would unblock SIGINT there. A no-op outside the main
+    thread or without POSIX thread masks."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
         yield
         return
@@ -272,21 +268,25 @@ class _Reaper:
         return [c for c in self._me.children(recursive=True) if c.pid not in self._before]
 
     def reap(self, grace: float = 1.0) -> None:
-        """Terminate the children started since, still alive (kill those that do not end)."""
+        """Terminate the children started since, still alive (kill those that do not end); three passes
+        at most, while one finds any (a worker still being spawned, left, reads a closed pipe at exit)."""
         import psutil
 
-        try:
-            new = self._new()
-        except psutil.Error:
-            return
-        for child in new:
-            with contextlib.suppress(psutil.Error):
-                child.terminate()
-        _, alive = psutil.wait_procs(new, timeout=grace)
-        for child in alive:
-            with contextlib.suppress(psutil.Error):
-                child.kill()
-        psutil.wait_procs(alive, timeout=grace)
+        for _ in range(3):
+            try:
+                new = self._new()
+            except psutil.Error:
+                return
+            if not new:
+                return
+            for child in new:
+                with contextlib.suppress(psutil.Error):
+                    child.terminate()
+            _, alive = psutil.wait_procs(new, timeout=grace)
+            for child in alive:
+                with contextlib.suppress(psutil.Error):
+                    child.kill()
+            psutil.wait_procs(alive, timeout=grace)
 
 
 @dataclass
