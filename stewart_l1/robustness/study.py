@@ -80,6 +80,7 @@ from ..exceptions import SchedulerUnreachableError, StewartL1Error, StudyError
 from ..sim.progress import ProgressBar
 from .result import RobustnessStudy, mark_running, save_partial
 from .runner import StudySpec, refused_samples, run_chunk
+from .tracker import start_resource_tracker
 
 __all__ = [
     "StudyBatch",
@@ -245,9 +246,7 @@ def _threads_block_sigint():
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
         yield
         return
-    from multiprocessing import resource_tracker
-
-    resource_tracker.ensure_running()
+    start_resource_tracker()
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
@@ -404,11 +403,9 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: b
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= max_workers():
         raise StudyError(f"workers must be an integer from 1 to {max_workers()}, got {workers!r}", "workers", workers)
     scratch = tempfile.TemporaryDirectory(prefix="stewart-l1-dask-")  # the workers' files, removed with the cluster
-    from multiprocessing import resource_tracker
-
     # (the resource tracker is this process's for its whole life: started before the reaper looks, it is
     # not one of the cluster's processes that the reaper ends; ended, it dies noisily at exit)
-    resource_tracker.ensure_running()
+    start_resource_tracker()
     reaper, cluster = _Reaper(), None
     try:
         with _threads_block_sigint():  # (a Ctrl-C of the terminal reaches this process, which ends the workers)
