@@ -22,7 +22,9 @@ removes the loop forces)::
     Cxd = S^T rnea(q, v, Sdot Xdot) - G        (= S^T (M_f Sdot Xdot + C_f v))
     G   = S^T computeGeneralizedGravity(q)
 
-(the products are formed by the compiled :mod:`stewart_l1.kernels.projection`).
+(the products are formed by the compiled :mod:`stewart_l1.kernels.projection`,
+``rnea(q, v, Sdot Xdot)`` as ``nonLinearEffects(q, v) + M_f Sdot Xdot``: the
+second term from the mass matrix's ``M_f S``, one Pinocchio pass fewer).
 
 ``S`` and ``Sdot Xdot`` come from :class:`~stewart_l1.model.kinematics.Kinematics`;
 :meth:`PinocchioDynamics.constraint_velocity_map` rebuilds ``S`` from
@@ -44,7 +46,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ..conventions import as_vector6, check_vector, cross, skew, twist_from_pose_rates
-from ..exceptions import NumericalError
+from ..exceptions import NumericalError, ParameterError
 from ..kernels._jit import CompiledCall
 from ..kernels.chain_state import closed_chain_state
 from ..kernels.plant import workspace_screen_at
@@ -57,6 +59,7 @@ from ..kernels.projection import (
     ROW_M,
     ROW_POSE,
     ROW_TWIST,
+    block_pattern_holds,
     forward,
     project,
 )
@@ -70,7 +73,7 @@ __all__ = ["PinocchioDynamics", "TaskSpaceDynamics"]
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _ZERO6 = np.zeros(6)
 _NDARRAY, _F64, _SHAPE6 = np.ndarray, np.dtype(np.float64), (6,)
-_CRBA, _GRAVITY, _RNEA = pin.crba, pin.computeGeneralizedGravity, pin.rnea  # (the hot path's calls)
+_CRBA, _GRAVITY, _NLE = pin.crba, pin.computeGeneralizedGravity, pin.nonLinearEffects  # (the hot path's calls)
 _ROWS_M, _ROWS_J_P = slice(ROW_M, ROW_J_P), slice(ROW_J_P, ROW_CXD)
 # the hot path's kernels, called through their compiled entry points after the first call: the
 # inputs are exactly float (6,) writable C-contiguous arrays (``flags.carray``, the tests before
@@ -103,12 +106,14 @@ class PinocchioDynamics:
         self._legs = np.setdiff1d(np.arange(self.model.nv), np.arange(ff, ff + 6))
         self._lower = np.tril_indices(self.model.nv, -1)
         # the hot path: the kernels' records and persistent views of Pinocchio's
-        # outputs (crba, rnea, computeGeneralizedGravity fill data.M, data.tau, data.g)
+        # outputs (crba, nonLinearEffects, computeGeneralizedGravity fill data.M, data.nle, data.g)
         self._chain = kinematics.chain_record
         w = self._chain[0]
-        self._q, self._v, self._drift = w["q"], w["v"], w["drift"]
-        self._Mf, self._tau, self._g = self.data.M, self.data.tau, self.data.g
-        self._hot = (self.model, self.data, self._q, self._v, self._drift, self._Mf, self._g, self._tau, self._chain)
+        if not block_pattern_holds(w["mass_pairs"], w["idx_v"]):  # (what the projection sums over)
+            raise ParameterError("the tree's legs must each hang from the base, the platform's free flyer too")
+        self._q, self._v = w["q"], w["v"]
+        self._Mf, self._nle, self._g = self.data.M, self.data.nle, self.data.g
+        self._hot = (self.model, self.data, self._q, self._v, self._Mf, self._g, self._nle, self._chain)
         # the workspace screen of the checked calls: the limits (the kernels' constants record of the
         # set, shared with the virtual-work path) and the chain state's leg lengths and J_p
         self._limits = kinematics.params.derived("kernels.constants.exact", lambda p: constants_record(p, True))
@@ -153,15 +158,15 @@ class PinocchioDynamics:
             pose = _vector6(pose, "pose")
         if type(twist) is not _NDARRAY or twist.dtype is not _F64 or twist.shape != _SHAPE6 or not twist.flags.carray:
             twist = _vector6(twist, "twist")
-        m, d, q, v, a0, Mf, g, b0, chain = self._hot
+        m, d, q, v, Mf, g, nle, chain = self._hot
         if not _STATE.call(pose, twist, chain):
             check_vector(pose, 6, "pose")  # non-finite entries: let the full checker name them
             check_vector(twist, 6, "twist")
         _CRBA(m, d, q)  # data.M (= Mf), upper triangle only
         _GRAVITY(m, d, q)  # data.g (= g)
-        _RNEA(m, d, q, v, a0)  # data.tau (= b0)
+        _NLE(m, d, q, v)  # data.nle (= nle)
         out = np.empty((RESULT_ROWS, 6))
-        if not _PROJECT.call(Mf, g, b0, chain, out):
+        if not _PROJECT.call(Mf, g, nle, chain, out):
             raise NumericalError(
                 "task-space dynamics are not finite at this state (twist or pose far out of range): "
                 f"twist = {np.asarray(twist).tolist()}",
@@ -260,7 +265,7 @@ class PinocchioDynamics:
         if type(tau) is not _NDARRAY or tau.dtype is not _F64 or tau.shape != _SHAPE6 or not tau.flags.carray:
             tau = _vector6(leg_forces, "leg_forces")
         F = _ZERO6 if wrench is None else _vector6(wrench, "wrench")
-        m, d, q, v, a0, Mf, _, b0, chain = self._hot
+        m, d, q, v, Mf, _, nle, chain = self._hot
         if not _STATE.call(pose, twist, chain):
             check_vector(pose, 6, "pose")  # non-finite entries: let the full checker name them
             check_vector(twist, 6, "twist")
@@ -269,9 +274,9 @@ class PinocchioDynamics:
         if check_workspace:
             self._check_workspace(pose, self._chain_lengths, self._chain_J_p)
         _CRBA(m, d, q)  # data.M (= Mf), upper triangle only
-        _RNEA(m, d, q, v, a0)  # data.tau (= b0), S^T b0 = Cxd + G
+        _NLE(m, d, q, v)  # data.nle (= nle), S^T (nle + M_f S_dot Xdot) = Cxd + G
         out = np.empty(6)
-        status = _FORWARD.call(Mf, b0, tau, F, chain, out)
+        status = _FORWARD.call(Mf, nle, tau, F, chain, out)
         if status == 1:  # non-finite force: let the full checker name it
             check_vector(tau, 6, "leg_forces")
             check_vector(F, 6, "wrench")

@@ -51,7 +51,7 @@ from .plant import (
     step_verdict,
     wrench_at,
 )
-from .projection import mass_matrix, tree_forward_accel
+from .projection import mass_matrix, tree_bias, tree_forward_accel
 from .rotation import rates_dot_from_accel, trig, twist_from_rates
 from .virtual_work import NONFINITE, SINGULAR_M, subtract_friction
 
@@ -107,18 +107,16 @@ def leg_forces_and_records(k, u, period, p, ch, rec):
 @kernel
 def _acceleration(s, t, Mf_upper, nle, p, ch):
     """``k[s] = T^-1 (a - Tdot Xdot_e)``, ``a = M^-1 (J_p^T tau + F(t) - S^T
-    b0)``, ``S^T b0 = S^T nle + (M_f S)^T S_dot Xdot``, at the closed-chain
-    state in ``ch``; a dynamics status."""
+    b0)``, ``S^T b0 = S^T nle + (M_f S)^T S_dot Xdot`` (:func:`~.projection.tree_bias`),
+    at the closed-chain state in ``ch``; a dynamics status."""
     w, c = p[0], ch[0]
     mass_matrix(Mf_upper, ch)  # (M, and M_f S in c.W)
-    rhs, W, drift = w.rhs, c.W, c.drift
+    rhs = w.rhs
+    tree_bias(nle, ch, rhs)
     for a in range(6):
-        acc = wrench_at(w, t, a)
-        for i in range(W.shape[0]):  # less the drift's share of S^T b0
-            acc -= W[i, a] * drift[i]
-        rhs[a] = acc
+        rhs[a] = wrench_at(w, t, a) - rhs[a]
     subtract_friction(w, c.J_p, w.stage_twist, rhs)  # less the legs' friction J_p^T F_f(l_dot)
-    if not tree_forward_accel(c.S, nle, c.J_p, w.tau, c.M, c.L, rhs):  # less S^T nle
+    if not tree_forward_accel(c.J_p, w.tau, c.M, c.L, rhs):
         return SINGULAR_M
     rates_dot_from_accel(w.cs, w.stage_rates[s], rhs)
     for a in range(6):

@@ -39,12 +39,12 @@ def test_forward_accel_equals_the_numpy_solve(rng):
 
 
 def test_tree_forward_accel_projects_the_tree_bias(rng):
-    """With ``S^T b0 = Cxd + G`` the tree form is the same solve."""
+    """With ``a = F - S^T b0`` on entry (``S^T b0 = Cxd + G``) the tree form is the same solve."""
     for _ in range(20):
         M, _, _, J_p, tau, wrench = _terms(rng)
         S, b0 = rng.normal(size=(30, 6)), rng.normal(size=30)
-        a = wrench.copy()
-        assert tree_forward_accel(S, b0, J_p, tau, M, np.empty((6, 6)), a)
+        a = wrench - S.T @ b0
+        assert tree_forward_accel(J_p, tau, M, np.empty((6, 6)), a)
         ref = np.linalg.solve(M, wrench + J_p.T @ tau - S.T @ b0)
         np.testing.assert_allclose(a, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 
