@@ -71,7 +71,7 @@ from .result import TaskSpaceDynamics
 __all__ = ["PinocchioDynamics", "TaskSpaceDynamics"]
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_ZERO6 = np.zeros(6)
+_ZERO6, _EMPTY = np.zeros(6), np.empty
 _NDARRAY, _F64, _SHAPE6 = np.ndarray, np.dtype(np.float64), (6,)
 _CRBA, _GRAVITY, _NLE = pin.crba, pin.computeGeneralizedGravity, pin.nonLinearEffects  # (the hot path's calls)
 _ROWS_M, _ROWS_J_P = slice(ROW_M, ROW_J_P), slice(ROW_J_P, ROW_CXD)
@@ -275,8 +275,10 @@ class PinocchioDynamics:
             self._check_workspace(pose, self._chain_lengths, self._chain_J_p)
         _CRBA(m, d, q)  # data.M (= Mf), upper triangle only
         _NLE(m, d, q, v)  # data.nle (= nle), S^T (nle + M_f S_dot Xdot) = Cxd + G
-        out = np.empty(6)
+        out = _EMPTY(6)
         status = _FORWARD.call(Mf, nle, tau, F, chain, out)
+        if not status:
+            return out
         if status == 1:  # non-finite force: let the full checker name it
             check_vector(tau, 6, "leg_forces")
             check_vector(F, 6, "wrench")

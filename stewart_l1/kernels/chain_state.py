@@ -120,7 +120,8 @@ def _legs(pose, twist, R, w):
         q1 = np.arctan2(-su1, su2)
         c2 = np.sqrt(su1 * su1 + su2 * su2)
         if c2 > 0.0:
-            c1, s1 = su2 / c2, -su1 / c2
+            ic2 = 1.0 / c2
+            c1, s1 = su2 * ic2, -su1 * ic2
         else:  # (the leg along the first joint axis: q1 = atan2(0, 0) = 0)
             c1, s1 = 1.0, 0.0
         q[idx_q[i]] = q1
@@ -147,23 +148,22 @@ def _legs(pose, twist, R, w):
         lr = leg_rates(s, il, u)
         l_dot, sd = lr.l_dot, lr.s_dot
         l_ddot = vdot(s, ab) + l * vdot(sd, sd)
-        ld = l if lg.ok else math.nan  # (a zero-length leg: NaN rows, not a division by zero)
-        sdd = (
-            (ab[0] - l_ddot * s[0] - 2.0 * l_dot * sd[0]) / ld,
-            (ab[1] - l_ddot * s[1] - 2.0 * l_dot * sd[1]) / ld,
-            (ab[2] - l_ddot * s[2] - 2.0 * l_dot * sd[2]) / ld,
+        sdd = (  # (times il = 1 / l: NaN for a zero-length leg, NaN rows, not a division by zero)
+            (ab[0] - l_ddot * s[0] - 2.0 * l_dot * sd[0]) * il,
+            (ab[1] - l_ddot * s[1] - 2.0 * l_dot * sd[1]) * il,
+            (ab[2] - l_ddot * s[2] - 2.0 * l_dot * sd[2]) * il,
         )
         sd_u = vmat_t(R_u, sd)
         sdd_u = vmat_t(R_u, sdd)
-        c22 = c2 * c2 if c2 > 0.0 else math.nan
-        qd1 = vdot(ds1, sd_u) / c22
+        ic22 = 1.0 / (c2 * c2) if c2 > 0.0 else math.nan
+        qd1 = vdot(ds1, sd_u) * ic22
         qd2 = vdot(ds2, sd_u)
         h0 = -s2 * qd2 * qd2
         h1 = s1 * c2 * qd1 * qd1 + 2.0 * c1 * s2 * qd1 * qd2 + s1 * c2 * qd2 * qd2
         h2 = -c1 * c2 * qd1 * qd1 + 2.0 * s1 * s2 * qd1 * qd2 - c1 * c2 * qd2 * qd2
         e = (sdd_u[0] - h0, sdd_u[1] - h1, sdd_u[2] - h2)
         a0[idx_v[12 + i]] = l_ddot
-        a0[idx_v[i]] = vdot(ds1, e) / c22
+        a0[idx_v[i]] = vdot(ds1, e) * ic22
         a0[idx_v[6 + i]] = vdot(ds2, e)
         # the joint rates, v = S twist on these rows (t1, t2 are orthogonal to s)
         vel[idx_v[12 + i]] = l_dot
