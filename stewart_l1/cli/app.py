@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import functools
 import importlib
 import importlib.util
 import os
@@ -57,11 +58,12 @@ def _command_modules() -> list:
     return sorted(mods, key=lambda m: (getattr(m, "ORDER", 100), m.NAME))
 
 
-_LISTED = ("NAME", "HELP", "ORDER")
+_LISTED = ("NAME", "HELP", "ORDER", "COMPILE_AHEAD", "COMPILE_FIRST")
 
 
+@functools.cache
 def _listing(module: str) -> dict[str, object] | None:
-    """The literal ``NAME``, ``HELP`` and ``ORDER`` of the command module
+    """The literal ``NAME``, ``HELP``, ``ORDER`` (and ``COMPILE_AHEAD``) of the command module
     ``module``, read from its source without importing it (a command's imports
     are paid only when it runs); ``None`` when the source is not at hand or a
     value is not a literal (then the module is imported)."""
@@ -143,9 +145,40 @@ def _interrupted(exc: BaseException) -> bool:
     return False
 
 
+def _compile_ahead(argv: Sequence[str]):
+    """The background compilation of the command ``argv`` runs, when its
+    source declares ``COMPILE_AHEAD`` (:mod:`stewart_l1.cli._background`:
+    started before the command's imports, so that they overlap), or ``None``."""
+    command = next((a for a in argv if not a.startswith("-")), None)
+    for name in _command_names():
+        listing = _listing(name)
+        if listing is not None and listing["NAME"] == command and isinstance(listing.get("COMPILE_AHEAD"), dict):
+            from ._background import start  # noqa: PLC0415 - only for a command that compiles
+
+            first = listing.get("COMPILE_FIRST")
+            return start(name, listing["COMPILE_AHEAD"], argv, first if isinstance(first, dict) else None)
+    return None
+
+
 def run_cli(argv: Sequence[str] | None = None) -> int:
-    """Parse ``argv`` and run the command; returns the exit code."""
+    """Parse ``argv`` and run the command; returns the exit code. A background
+    compilation the command started (:func:`_compile_ahead`) ends with it."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    background = None
+    try:
+        background = _compile_ahead(argv)
+        return _run_cli(argv, background)
+    except (KeyboardInterrupt, ImportError) as exc:  # (in the start of the background compilation)
+        if not _interrupted(exc):
+            raise
+        print("stewart-l1: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if background is not None:
+            background.close()
+
+
+def _run_cli(argv: list[str], background) -> int:
     try:
         parser = build_parser(argv)  # imports the command run (and pinocchio, numba): interruptible
     except (KeyboardInterrupt, ImportError) as exc:
@@ -159,6 +192,8 @@ def run_cli(argv: Sequence[str] | None = None) -> int:
         target = getattr(args, args.run_directory_option or "", None)
         if target is not None:  # refused before any work, not after it (io.rundir)
             check_run_target(target)
+        if background is not None:  # (a first run: its share of the compilation, while the children do theirs)
+            background.compile_first(args)
         return int(args.run_command(args) or 0)
     except StewartL1Error as exc:
         if getattr(args, "debug", False):

@@ -54,6 +54,13 @@ DESCRIPTION = (
     "refused before the run with the first failing time and the largest scale that fits."
 )
 ORDER = 50
+#: The background compilation of a first run (:mod:`stewart_l1.cli._background`): job -> the
+#: kernels whose cache index says it is not needed; the jobs are :func:`compile_ahead`'s. The
+#: loop's in a child process; the controllers' steps (which the loop's compiled driver calls
+#: last) in this one, first, while the child compiles the plant; then the path check and the
+#: design (which load the chain-state kernels the child compiled first).
+COMPILE_AHEAD = {"loop": ("closed_loop.pinocchio_tick", "closed_loop.drive")}
+COMPILE_FIRST = {"controllers": ("controllers.l1_step_kernel", "controllers.mrac_step_kernel")}
 #: The parameter sets of the reference paper (their runs are printed beside the paper's leg-2 figures).
 PAPER_SETS = ("paper", "paper-literal")
 
@@ -218,13 +225,34 @@ def _drive(params: PlatformParams) -> dict[str, Any] | None:
     return {**params.actuator.to_dict(), "reflected_mass": params.reflected_mass.tolist()}
 
 
-def run(args: argparse.Namespace) -> int:
+def _setup(args: argparse.Namespace) -> tuple[Platform, dict[str, Any], Any, float]:
+    """The run's platform, scenario options, scenario (before the path check) and duration [s]."""
     _check_args(args)
     plan_run(1.0 if args.duration is None else args.duration, args.dt, args.substeps, args.plant)  # before any work
     platform = _with_drive(load_platform(args.params), args.actuator)
     options = _scenario_options(args)
     scenario = platform_scenario_from_args(args, platform.params, **options)
     duration = scenario_duration(scenario, args.dt) if args.duration is None else args.duration
+    return platform, options, scenario, duration
+
+
+def compile_ahead(args: argparse.Namespace, job: str) -> None:
+    """The background compilation of a first run (:data:`COMPILE_AHEAD`): the
+    kernels of the loop :func:`run` will run with these arguments
+    (:mod:`stewart_l1.sim.compile_ahead`; the path check and the design are
+    the command's own). Writes nothing but the kernel cache."""
+    from ..sim.compile_ahead import compile_controllers, compile_loop  # noqa: PLC0415 - the background job only
+
+    platform, _, scenario, _ = _setup(args)
+    names = PAIR if args.controller == "both" else (args.controller,)
+    if job == "controllers":
+        compile_controllers(platform, scenario, args.dt, names, gamma=args.gamma)
+    elif job == "loop":
+        compile_loop(platform, scenario, args.dt, names, gamma=args.gamma, substeps=args.substeps, plant=args.plant)
+
+
+def run(args: argparse.Namespace) -> int:
+    platform, options, scenario, duration = _setup(args)
     plan = plan_run(duration, args.dt, args.substeps, args.plant)
     hint = ("or --scenario planner-home; " if args.scenario == "planner" else "") + "use --force to run anyway"
     scenario, path = checked_scenario(

@@ -54,6 +54,9 @@ __all__ = [
     "CACHE_DIR",
     "CacheWarning",
     "CompiledCall",
+    "before_preload",
+    "cache_enabled",
+    "cache_lists",
     "entry_point",
     "kernel",
     "preload",
@@ -428,6 +431,36 @@ def _preload_dispatcher(dispatcher: Any) -> int:
 
 
 _PRELOADED: set[str] = set()
+_BEFORE_PRELOAD: list[Callable[[], None]] = []
+
+
+def before_preload(callback: Callable[[], None]) -> None:
+    """Call ``callback()`` once, at the start of the next :func:`preload`
+    (before anything is loaded): the join of a background compilation into
+    the cache (``stewart_l1.cli._background``), so that the closed loop loads
+    what the background process compiled instead of compiling it again."""
+    _BEFORE_PRELOAD.append(callback)
+
+
+def cache_enabled() -> bool:
+    """Whether the kernels are cached (in the private :data:`CACHE_DIR`)."""
+    return CACHE_DIR is not None and _CACHED
+
+
+def cache_lists(*names: str) -> bool:
+    """Whether the cache holds an index for any of the kernels ``names``
+    (``"closed_loop.pinocchio_tick"``: the module below ``stewart_l1.kernels``
+    and the function), without importing them: a directory listing, well under
+    a millisecond. ``False`` when there is no cache. (An index may list other
+    specialisations than a caller needs: a hint that the cache is warm.)"""
+    if not cache_enabled():
+        return False
+    try:
+        files = os.listdir(CACHE_DIR)
+    except OSError:
+        return False
+    prefixes = tuple(f"{name}-" for name in names)
+    return any(f.endswith(".nbi") and f.startswith(prefixes) for f in files)
 
 
 def preload(*modules: str) -> int:
@@ -443,6 +476,8 @@ def preload(*modules: str) -> int:
 
     from numba.core.registry import CPUDispatcher  # noqa: PLC0415 - only when preloading
 
+    while _BEFORE_PRELOAD:
+        _BEFORE_PRELOAD.pop(0)()
     if not _CACHED:
         return 0
     loaded = 0
