@@ -80,6 +80,9 @@ class Background:
 
     def close(self) -> None:
         """End every child still running, now, and reap it (no orphan, no zombie)."""
+        from ..kernels._jit import forget_before_preload  # noqa: PLC0415 - (imported by start already)
+
+        forget_before_preload(self.wait)
         for proc in self.procs:
             if proc.poll() is None:
                 try:

@@ -58,6 +58,7 @@ __all__ = [
     "cache_enabled",
     "cache_lists",
     "entry_point",
+    "forget_before_preload",
     "kernel",
     "preload",
     "private_directory",
@@ -440,6 +441,12 @@ def before_preload(callback: Callable[[], None]) -> None:
     the cache (``stewart_l1.cli._background``), so that the closed loop loads
     what the background process compiled instead of compiling it again."""
     _BEFORE_PRELOAD.append(callback)
+
+
+def forget_before_preload(callback: Callable[[], None]) -> None:
+    """Undo :func:`before_preload` (the background compilation ended first)."""
+    while callback in _BEFORE_PRELOAD:
+        _BEFORE_PRELOAD.remove(callback)
 
 
 def cache_enabled() -> bool:
