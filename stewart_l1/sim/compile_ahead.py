@@ -2,9 +2,9 @@
 
 Stage of the data flow: a side path of **loop** (:mod:`stewart_l1.sim.loop`),
 for a first run on an empty kernel cache (docs/performance.md, "The first
-run"). A background process (``stewart_l1.cli._background``) calls one of
-these while the command's own process checks the path and designs the
-controllers; the loop then loads the kernels from the cache
+run"). A background process (``stewart_l1.cli._background``) calls
+:func:`compile_loop` while the command's own process checks the path and
+designs the controllers; the loop then loads the kernels from the cache
 (:func:`stewart_l1.kernels._jit.preload`) instead of compiling them.
 
 Each job compiles exactly the specialisations (argument types) the command's
@@ -18,9 +18,10 @@ kernels). Its results are thrown away: nothing is written but the kernel cache.
   (the plant's first sample, the first Python step, the compiled driver of
   the periods after it);
 * :func:`compile_controllers`: the controllers' own first steps (the L1 and
-  MRAC step kernels, the largest compilations of the loop: run in a second
-  background process, the loop's job loads them from the cache when it
-  reaches the compiled driver that calls them).
+  MRAC step kernels, the largest compilations of the loop). The command's
+  own process runs it first, while the background process compiles the
+  plant's first sample: that one reaches the compiled driver that calls them
+  last, and loads them from the cache (each compiled once).
 """
 
 from __future__ import annotations
