@@ -17,8 +17,11 @@ The rules:
 * only with the kernel cache enabled and private (``kernels._jit.CACHE_DIR``),
   and only when it is cold: no index of any of the job's kernels (a warm run
   spawns nothing; the check is a directory listing);
-* ``STEWART_L1_COMPILE_AHEAD=off`` (or ``0``, ``no``, ``false``) turns it off;
-  so do ``--no-compiled`` and ``--help``;
+* only when a core is free: at least two, and a 1-minute load average of at
+  most their number less one (on a busy machine the child would only share
+  the command's own share of the cores); ``STEWART_L1_COMPILE_AHEAD=on``
+  spawns it whatever the load, ``off`` (or ``0``, ``no``, ``false``) never;
+  ``--no-compiled`` and ``--help`` never do;
 * a child writes nothing but the kernel cache (numba writes each index and
   data file to a temporary name and ``os.replace``\\ s it: a child ended at any
   moment leaves no half-written entry); its stdin, stdout and stderr are
@@ -43,6 +46,7 @@ __all__ = ["ENV", "Background", "start"]
 #: The environment variable that turns the background compilation off.
 ENV = "STEWART_L1_COMPILE_AHEAD"
 _OFF = ("0", "off", "no", "false", "none")
+_ON = ("1", "on", "yes", "true", "always")
 #: Arguments with which a command compiles nothing ahead (the readable paths, or no run at all).
 _NEVER = ("--no-compiled", "--help", "-h")
 #: Longest wait for the children at the join [s] (then they are ended: the command compiles the rest).
@@ -92,8 +96,28 @@ class Background:
             proc.wait()
 
 
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # (not on Linux)
+        return os.cpu_count() or 1
+
+
 def _enabled() -> bool:
-    return os.environ.get(ENV, "on").strip().lower() not in _OFF
+    """``STEWART_L1_COMPILE_AHEAD``: off; ``on`` (always); unset or ``auto``:
+    when a core is free (at least two cores, and a 1-minute load average of at
+    most one less than their number: on a busy machine a child only shares the
+    command's own share of the cores, and costs its imports on top)."""
+    value = os.environ.get(ENV, "auto").strip().lower()
+    if value in _OFF:
+        return False
+    if value in _ON:
+        return True
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # (no load average here: assume a free core)
+        load = 0.0
+    return _cores() >= 2 and load <= _cores() - 1
 
 
 def start(

@@ -64,7 +64,7 @@ def cold_run(tmp_path_factory):
     argv = [*ARGV, "--out", str(tmp / "run")]
     proc = subprocess.run(
         [sys.executable, "-c", _DRIVER, *argv],
-        env=_env(STEWART_L1_CACHE_DIR=str(tmp / "cache")),
+        env=_env(STEWART_L1_CACHE_DIR=str(tmp / "cache"), STEWART_L1_COMPILE_AHEAD="on"),  # (whatever the load)
         cwd=tmp,
         capture_output=True,
         text=True,
@@ -108,7 +108,7 @@ def cold_cache(monkeypatch, tmp_path):
     cache.mkdir(mode=0o700)
     monkeypatch.setattr(jit, "CACHE_DIR", cache)
     monkeypatch.setattr(jit, "cache_enabled", lambda: True)
-    monkeypatch.delenv(background.ENV, raising=False)
+    monkeypatch.setenv(background.ENV, "on")
     return cache
 
 
@@ -120,8 +120,29 @@ def test_no_child_without_a_cache_or_when_switched_off(cold_cache, monkeypatch):
     for off in ("off", "0", "no"):
         monkeypatch.setenv(background.ENV, off)
         assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
-    monkeypatch.delenv(background.ENV)
+    monkeypatch.setenv(background.ENV, "auto")  # (the default: a busy machine, or one core, has no core to spare)
+    monkeypatch.setattr(os, "getloadavg", lambda: (8.0, 8.0, 8.0))
+    assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    monkeypatch.setattr(background, "_cores", lambda: 1)
+    assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
+    monkeypatch.setenv(background.ENV, "on")
     assert background.start("simulate", simulate_cli.COMPILE_AHEAD, [*ARGV, "--no-compiled"]) is None
+
+
+def test_by_default_a_child_when_a_core_is_free(cold_cache, monkeypatch):
+    sleepers = _Sleepers()
+    monkeypatch.setattr(subprocess, "Popen", sleepers)
+    monkeypatch.setenv(background.ENV, "auto")
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.5, 0.5, 0.5))
+    monkeypatch.setattr(background, "_cores", lambda: 2)
+    started = background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV)
+    try:
+        assert started is not None and len(sleepers.procs) == 1
+    finally:
+        if started is not None:
+            started.close()
+    assert sleepers.procs[0].returncode == -signal.SIGKILL
 
 
 class _Sleepers:
