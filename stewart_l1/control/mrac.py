@@ -65,7 +65,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ControllerError
-from ..kernels.controllers import MR_CONST, MR_DELTA, MR_E, MR_F, MR_K, MR_STATE, MR_XM, mrac_step_kernel
+from ..kernels.controllers import MR_CONST, MR_DELTA, MR_E, MR_F, MR_K, MR_STATE, MR_XM, mrac_step_packed
 from . import paper_values as pv
 from ._validate import adaptation_gains, as_array, fast_vector, positive, sigma_box_half_width
 from .base import CompiledTick, Controller
@@ -73,6 +73,8 @@ from .l1 import DEFAULT_GAMMA
 from .predictor import matched_estimates
 from .projection import DEFAULT_EPS, Box, check_inside, projected_euler_step
 from .reference_model import ReferenceModel, zoh_discretize
+
+_empty = np.empty  # (the hot path's fresh output array, without the module lookup)
 
 __all__ = ["DEFAULT_GAMMA", "MRACBounds", "MRACController", "MRACGains", "matched_gains"]
 
@@ -139,6 +141,23 @@ def matched_gains(reference: ReferenceModel, c0: ArrayLike, g0: ArrayLike) -> MR
     return MRACGains(k=reference.k_g.copy(), f=-est.theta, delta=-est.sigma)
 
 
+class _BufferAttr:
+    """A gain or reference-model attribute of :class:`MRACController` (an array
+    that the compiled step keeps in its buffer): assigning it closes the step's
+    fast path, so that the next step, checked, binds the new array (a value
+    replaced from outside is picked up; nothing is tested per fast step)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self._slot = "_value" + name
+
+    def __get__(self, obj: object, objtype: type | None = None) -> NDArray[np.float64]:
+        return obj.__dict__[self._slot]
+
+    def __set__(self, obj: object, value: NDArray[np.float64]) -> None:
+        obj.__dict__[self._slot] = value
+        obj.__dict__["_fast"] = False
+
+
 class MRACController(Controller):
     """Sampled-data direct MRAC ``u = K_hat r + F_hat x + delta_hat`` (Eq. 19).
 
@@ -161,6 +180,11 @@ class MRACController(Controller):
         ShapeError: a design array has the wrong shape or non-finite entries.
         ControllerError: invalid gain, period or bound.
     """
+
+    _K = _BufferAttr()
+    _F = _BufferAttr()
+    _delta = _BufferAttr()
+    _x_m = _BufferAttr()
 
     estimate_names = ("delta_hat", "k_hat", "f_hat", "x_m")
     has_kernel = True
@@ -195,6 +219,7 @@ class MRACController(Controller):
         self._ref_Phi = plant.Phi - plant.Gamma @ theta0
         self._ref_Gamma = plant.Gamma
         self._bTP = self.reference.b.T @ self.reference.P
+        self._t_tol = 1e-6 * self.dt  # (the fast path's period test: stricter than check_sample_time's)
         self.reset()
 
     def reset_state(self) -> None:
@@ -205,9 +230,12 @@ class MRACController(Controller):
         self._delta = g.delta.copy()
         self._x_m = np.full(12, np.nan)
         self._e = np.zeros(12)
+        self._fast = False  # (the fast path of step() is closed until a checked step opens it)
         if self._compiled:
-            self._const = self._kernel_constants()  # gains and bounds as they are now
-            self._state = np.zeros(MR_STATE)
+            # one buffer, [state | constants] (gains and bounds as they are now): the
+            # step hands the kernel one array for both (numba's call costs per array)
+            self._buffer = np.concatenate([np.zeros(MR_STATE), self._kernel_constants()])
+            self._state, self._const = self._buffer[:MR_STATE], self._buffer[MR_STATE:]
             self._bind_state()
 
     def _kernel_constants(self) -> NDArray[np.float64]:
@@ -330,6 +358,29 @@ class MRACController(Controller):
         self._e = e
         return u
 
+    def step(self, t: float, x: ArrayLike, r: ArrayLike) -> NDArray[np.float64]:
+        """One controller period (:meth:`.Controller.step`: same arguments, result and errors).
+
+        The compiled hot path, as :meth:`.L1AdaptiveController.step`'s: when ``t``
+        is a float one period after the last step and the gains, ``x_m`` and ``e``
+        are in the kernel's buffer (known from the last checked step; :meth:`start`,
+        :meth:`control` and :meth:`reset` close the path), the kernel is called at
+        once on ``x`` and ``r`` as given; it checks their sizes and values and
+        changes nothing when they are wrong, and refuses (``TypeError``) another
+        dtype or layout. Any other case, and any refusal, takes the checked path
+        of :meth:`.Controller.step`, which converts the inputs or raises the error.
+        Returns a fresh array."""
+        if self._fast and t.__class__ is float:
+            try:
+                if abs(t - (self._t + self.dt)) <= self._t_tol:
+                    u = _empty(6)
+                    if mrac_step_packed(x, r, self._buffer, u):
+                        self._t = t
+                        return u
+            except TypeError:
+                pass
+        return super().step(t, x, r)
+
     def _control_compiled(self, t: float, x: ArrayLike, r: ArrayLike, first: bool) -> NDArray[np.float64]:
         """:meth:`control` (and :meth:`start`) by the compiled kernel (same arithmetic, same order)."""
         x = fast_vector(x, 12, "x")  # finiteness: checked by the kernel, before any change
@@ -341,7 +392,13 @@ class MRACController(Controller):
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
             self._views[3][:] = x
         u = np.empty(6)
-        if not mrac_step_kernel(x, r, self._state, self._const, u):
+        try:  # (the kernel takes writable float64 contiguous vectors only)
+            done = mrac_step_packed(x, r, self._buffer, u)
+        except TypeError:  # a read-only array: a checked copy
+            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
+            done = mrac_step_packed(x, r, self._buffer, u)
+        if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
+        self._fast = True  # (bound and started: the next step may take the fast path)
         return u

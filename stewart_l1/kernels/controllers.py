@@ -173,7 +173,7 @@ def _taylor_degree(norm):
     return k
 
 
-@kernel(compile_once=True)
+@kernel(compile_once=True, error_model="numpy")
 def l1_step_kernel(x, r, st, c, u_out):
     """One L1 tick (see :meth:`.l1.L1AdaptiveController.step`): ``u_out = u_n``;
     then, with the current estimates, ``eta``, the filter step, the exact
@@ -183,7 +183,9 @@ def l1_step_kernel(x, r, st, c, u_out):
     (``compile_once``: other types raise ``TypeError``). (No fused multiply-adds:
     they would change the rounding of ``omega u + sigma`` and of the prediction
     error, which the adaptive laws amplify; the readable path is held equal to
-    1e-10 over closed-loop runs.)"""
+    1e-10 over closed-loop runs. ``error_model="numpy"``: no zero-division test
+    before each of its divisions, none of which can divide by zero: by ``j >= 1``,
+    ``substeps >= 1``, ``k + 1`` and ``z`` with ``|z| >= 1e-16``.)"""
     if x.shape[0] != 12 or r.shape[0] != 6 or not (_finite(x) and _finite(r)):
         return False
     dt = c[_L1_DT]
@@ -326,3 +328,13 @@ def mrac_step_kernel(x, r, st, c, u_out):
     _projected_euler(st, MR_F, st, _MR_Y, c, _MR_GF, 12, dt, c, _MR_BF, 72)
     _projected_euler(st, MR_DELTA, st, _MR_S, c, _MR_GD, 1, dt, c, _MR_BD, 6)
     return True
+
+
+@kernel(compile_once=True)
+def mrac_step_packed(x, r, buf, u_out):
+    """:func:`mrac_step_kernel` on one buffer ``[state (MR_STATE) | constants
+    (MR_CONST)]`` (the Python step's entry, as :func:`l1_step_packed`); False
+    (nothing changed) also when ``x`` or ``r`` is not of size 12 or 6."""
+    if x.shape[0] != 12 or r.shape[0] != 6:
+        return False
+    return mrac_step_kernel(x, r, buf[:MR_STATE], buf[MR_STATE : MR_STATE + MR_CONST], u_out)
