@@ -131,6 +131,20 @@ def _raise_status(status: NDArray) -> None:
         )
 
 
+def _rows(value: ArrayLike, name: str, n: int | None = None) -> tuple[NDArray[np.float64], bool]:
+    """:func:`~stewart_l1.conventions.as_batch` for the compiled batch: an (N, 6)
+    batch of floats (of ``n`` rows if given) is taken without the finiteness
+    pass (the kernel tests every row and reports it; the caller then runs
+    ``as_batch``, which raises as before); any other value goes through ``as_batch``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return as_batch(value, name, n)
+    if arr.ndim == 2 and arr.shape[1] == 6 and (n is None or arr.shape[0] == n):
+        return arr, False
+    return as_batch(arr, name, n)
+
+
 def virtual_work_dynamics(
     params: PlatformParams,
     pose: ArrayLike,
@@ -165,12 +179,16 @@ def virtual_work_dynamics(
     consts = kernel_constants(params, leg_model)
     if not isinstance(compiled, bool | np.bool_):
         raise OptionError(f"compiled must be True or False, got {compiled!r}", "compiled", compiled)
-    X, single = as_batch(pose, "pose")
-    V, single_t = as_batch(twist, "twist", None if single else X.shape[0])
+    if not compiled:
+        X, single = as_batch(pose, "pose")
+        V, single_t = as_batch(twist, "twist", None if single else X.shape[0])
+        if single and not single_t:
+            raise ShapeError("twist", "(6,) for a single pose", str(np.shape(twist)))
+        return reference_dynamics(params, X[0] if single else X, V[0] if single else V, leg_model)
+    X, single = _rows(pose, "pose")
+    V, single_t = _rows(twist, "twist", None if single else X.shape[0])
     if single and not single_t:
         raise ShapeError("twist", "(6,) for a single pose", str(np.shape(twist)))
-    if not compiled:
-        return reference_dynamics(params, X[0] if single else X, V[0] if single else V, leg_model)
     n = X.shape[0]
     # one allocation for all outputs (large ones get transparent huge pages:
     # far fewer page faults than five separate arrays)
@@ -185,6 +203,8 @@ def virtual_work_dynamics(
     (vw_batch_parallel if n >= PARALLEL_MIN_BATCH else vw_batch)(X, V, consts, M, Cxd, G, J_p, lengths, status)
     suspect = False  # (a pose whose terms' sum is not finite: the full check names the row)
     if status.any():
+        as_batch(X, "pose")  # (a NaN or inf input: as_batch's error, first, as it always was)
+        as_batch(V, "twist")
         _raise_status(status)
         suspect = True
     fr = leg_friction_forces(params, J_p, V)

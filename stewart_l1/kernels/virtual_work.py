@@ -41,11 +41,15 @@ kinematics are those of :mod:`.legs`, the forward solve that of :mod:`.forward`.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections import namedtuple
 
 import numpy as np
-from numba import prange, set_parallel_chunksize
+from llvmlite import ir
+from numba import prange, set_parallel_chunksize, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..conventions import UJOINT_COS2_MIN
 from ._jit import kernel, variant
@@ -97,6 +101,48 @@ Spin = namedtuple(
     "Spin",
     ["ok", "h", "cos2", "kk", "c", "w", "tau", "a1u", "hd", "sigma", "rho", "beta", "wa", "z", "c_w", "c_o", "n", "F"],
 )
+
+
+def _libm_has_sincos() -> bool:
+    """Whether the C library loaded in this process has ``sincos`` (glibc, musl,
+    the BSDs; not macOS's or Windows' C library): the symbol the JIT links."""
+    try:
+        return hasattr(ctypes.CDLL(None), "sincos")
+    except (OSError, TypeError, AttributeError):  # (no process handle: Windows)
+        return False
+
+
+@intrinsic
+def _libm_sincos(typingctx, x):
+    """``(sin x, cos x)`` by one call of the C library's ``sincos`` (one argument
+    reduction for both; glibc's gives the bits of its ``sin`` and ``cos``)."""
+    sig = types.UniTuple(types.float64, 2)(types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [d, d.as_pointer(), d.as_pointer()]), "sincos"
+        )
+        s, c = cgutils.alloca_once(builder, d), cgutils.alloca_once(builder, d)
+        builder.call(fn, [args[0], s, c])
+        return context.make_tuple(builder, signature.return_type, [builder.load(s), builder.load(c)])
+
+    return sig, codegen
+
+
+def _trig_sincos(pose, cs):
+    """:func:`~.rotation.trig` (``cs = [cos, sin]`` of ``pose[3:6]``) by three
+    ``sincos`` calls instead of six: 9 % of the batch's time was ``sin`` and ``cos``."""
+    s0, c0 = _libm_sincos(pose[3])
+    s1, c1 = _libm_sincos(pose[4])
+    s2, c2 = _libm_sincos(pose[5])
+    cs[0], cs[1], cs[2], cs[3], cs[4], cs[5] = c0, c1, c2, s0, s1, s2
+
+
+#: The batch's cosines and sines: :func:`_trig_sincos` where the C library has
+#: ``sincos``, else :func:`~.rotation.trig` itself (the same values either way
+#: with glibc: tests/kernels/test_virtual_work.py compares them bit for bit).
+_batch_trig = kernel(_trig_sincos, inline="always") if _libm_has_sincos() else trig
 
 
 @kernel(inline="always")
@@ -433,7 +479,7 @@ def _batch_rows(poses, twists, consts, M, Cxd, G, J_p, lengths, status, lo, hi):
     R = np.empty((3, 3))
     rows = np.empty((2, 6))
     for k in range(lo, hi):
-        trig(poses[k], cs)
+        _batch_trig(poses[k], cs)
         code = _vw_dynamics_inline(poses[k], twists[k], cs, pc, M[k], Cxd[k], G[k], J_p[k], lengths[k], R, rows)
         if code == OK and not _finite_sum(M[k], Cxd[k], G[k], J_p[k]):
             code = NONFINITE_TERMS

@@ -410,3 +410,23 @@ def test_compiled_kernel_equals_the_readable_reference(pset, rng, leg_model):
         vw.virtual_work_dynamics(pset, collapsed, np.zeros(6), leg_model, compiled=True)
     with pytest.raises(OptionError):
         vw.virtual_work_dynamics(pset, poses, twists, leg_model, compiled="fortran")
+
+
+@pytest.mark.parametrize("which", ["pose", "twist"])
+def test_batch_rejects_a_non_finite_row_by_name_and_row(params, which):
+    """The compiled batch leaves the finiteness test of its inputs to the kernel
+    (every row, reported by status); the error is still as_batch's, naming the
+    input and the first bad row, and it comes before a pose error of another row."""
+    rng = np.random.default_rng(5)
+    n = 40  # (above PARALLEL_MIN_BATCH: the parallel driver)
+    poses = params.home_pose + rng.uniform(-1, 1, (n, 6)) * 0.02
+    twists = rng.normal(size=(n, 6)) * 0.1
+    (poses if which == "pose" else twists)[17, 4] = np.inf
+    poses[3, :3] = params.base_anchors_world()[0] - params.platform_anchors_platform()[0]  # a zero leg
+    poses[3, 3:] = 0.0
+    with pytest.raises(ShapeError) as err:
+        vw.virtual_work_dynamics(params, poses, twists)
+    assert which in str(err.value) and "row 17" in str(err.value)
+    (poses if which == "pose" else twists)[17, 4] = 0.0
+    with pytest.raises(PoseError):
+        vw.virtual_work_dynamics(params, poses, twists)

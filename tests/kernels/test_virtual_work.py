@@ -8,7 +8,7 @@ import pytest
 
 from stewart_l1.conventions import UJOINT_COS2_MIN, rotation_from_euler
 from stewart_l1.kernels.rotation import rotation_entries, trig
-from stewart_l1.kernels.virtual_work import anchor_force, leg_gravity, spin_terms, world_inertia
+from stewart_l1.kernels.virtual_work import _batch_trig, anchor_force, leg_gravity, spin_terms, world_inertia
 from stewart_l1.model.kernel_constants import constants_record
 from tests.conftest import asymmetric_params
 
@@ -66,3 +66,18 @@ def test_spin_terms_refuse_the_joint_singularity(pc, rng):
     off = np.cos(tilt) * a1 + np.sin(tilt) * perp / np.linalg.norm(perp)
     sp = spin_terms(tuple(a1), tuple(off), 2.0, u, 0.1, sd, a, 0.01)
     assert sp.ok and np.all(np.isfinite(sp.F)) and sp.cos2 == pytest.approx(np.sin(tilt) ** 2, rel=1e-6)
+
+
+def test_batch_trig_is_trig(rng):
+    """The batch's cosines and sines (one ``sincos`` per angle where the C library
+    has it) against :func:`trig`'s ``cos`` and ``sin``: within one unit in the last
+    place (both are libm's correctly rounded-or-nearly results; glibc's agree bit for
+    bit), over small, large and special angles."""
+    angles = np.concatenate([rng.uniform(-0.5, 0.5, 3000), rng.uniform(-10, 10, 3000), rng.normal(size=3000) * 1e4])
+    angles = np.concatenate([angles, [0.0, -0.0, 1e-300, np.pi / 2, -np.pi, 1e22]])
+    for row in angles.reshape(-1, 3):
+        pose = np.r_[0.0, 0.0, 0.0, row]
+        a, b = np.empty(6), np.empty(6)
+        _batch_trig(pose, a)
+        trig(pose, b)
+        assert np.all(np.abs(a - b) <= np.spacing(np.abs(b))), row
