@@ -58,6 +58,7 @@ from ..kernels.controllers import (
     L1_THETA,
     L1_U,
     L1_XHAT,
+    l1_step_kernel,
     l1_step_packed,
 )
 from . import paper_values as pv
@@ -361,11 +362,14 @@ class L1AdaptiveController(Controller):
             self._views["x_hat"][...] = x
             self._u_view[...] = u0
         u = np.empty(6)
-        try:  # (the kernel takes float64 contiguous vectors only and checks their sizes and values)
-            done = l1_step_packed(x, r, self._buffer, u)
+        # (the kernel takes float64 contiguous vectors only and checks their sizes and
+        # values; the closed loop's driver shares its compilation, the fast path of
+        # step() calls l1_step_packed)
+        try:
+            done = l1_step_kernel(x, r, self._state, self._const, u)
         except TypeError:  # another type, layout or a read-only array: a checked copy
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            done = l1_step_packed(x, r, self._buffer, u)
+            done = l1_step_kernel(x, r, self._state, self._const, u)
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")

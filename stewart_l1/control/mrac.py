@@ -65,7 +65,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ControllerError
-from ..kernels.controllers import MR_CONST, MR_DELTA, MR_E, MR_F, MR_K, MR_STATE, MR_XM, mrac_step_packed
+from ..kernels.controllers import (
+    MR_CONST,
+    MR_DELTA,
+    MR_E,
+    MR_F,
+    MR_K,
+    MR_STATE,
+    MR_XM,
+    mrac_step_kernel,
+    mrac_step_packed,
+)
 from . import paper_values as pv
 from ._validate import adaptation_gains, as_array, fast_vector, positive, sigma_box_half_width
 from .base import CompiledTick, Controller
@@ -392,11 +402,11 @@ class MRACController(Controller):
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
             self._views[3][:] = x
         u = np.empty(6)
-        try:  # (the kernel takes writable float64 contiguous vectors only)
-            done = mrac_step_packed(x, r, self._buffer, u)
+        try:  # (as L1AdaptiveController's: the tick the closed loop shares; the fast path's entry in step())
+            done = mrac_step_kernel(x, r, self._state, self._const, u)
         except TypeError:  # a read-only array: a checked copy
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            done = mrac_step_packed(x, r, self._buffer, u)
+            done = mrac_step_kernel(x, r, self._state, self._const, u)
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
