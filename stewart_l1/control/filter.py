@@ -108,7 +108,14 @@ class L1ControlLaw:
 
     def steady_state(self, omega_hat: ArrayLike, rest: ArrayLike) -> NDArray[np.float64]:
         """Equilibrium ``u = -rest / omega_hat`` of the held ODE (6) [N, N m]."""
-        return -as_array(rest, (6,), "rest") / as_array(omega_hat, (6,), "omega_hat")
+        return self.equilibrium(as_array(omega_hat, (6,), "omega_hat"), as_array(rest, (6,), "rest"))
+
+    @staticmethod
+    def equilibrium(omega_hat: NDArray[np.float64], rest: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`steady_state` without the checks, for float (6,) arrays the
+        caller knows finite (the controller's first step: its own estimates and
+        checked state), a new array."""
+        return -rest / omega_hat
 
     def step(self, omega_hat: ArrayLike, rest: ArrayLike) -> NDArray[np.float64]:
         """Advance one period with ``omega_hat`` (6) [-] and ``rest`` (6) [N, N m] held.

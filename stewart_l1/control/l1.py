@@ -305,7 +305,7 @@ class L1AdaptiveController(Controller):
             return np.zeros(6)
         r0 = x[:6] if self._u0 == "hold" else r
         omega, theta, sigma = self.estimator.current()
-        return self.law.steady_state(omega, theta @ x + sigma - self._k_g @ r0)
+        return self.law.equilibrium(omega, theta @ x + sigma - self._k_g @ r0)  # (x, r0 checked)
 
     def start(self, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         """Start the predictor at ``x`` and the filter per ``u0``."""

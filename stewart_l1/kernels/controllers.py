@@ -230,10 +230,14 @@ def l1_step_kernel(x, r, st, c, u_out):
         norm = max(norm, acc)
     g = _mv6(c, _L1_BDT + 36, 6, st, _L1_V, 1)
     substeps = max(1, int(math.ceil(norm / 0.5)))
-    for i in range(6):
-        st[_L1_D + i] = c[_L1_AM + 13 * i + 6] / substeps
-        st[_L1_G + i] = g[i] / substeps
-    if substeps > 1:
+    if substeps == 1:  # (the usual case: x / 1 is x, without twelve divisions)
+        for i in range(6):
+            st[_L1_D + i] = c[_L1_AM + 13 * i + 6]
+            st[_L1_G + i] = g[i]
+    else:
+        for i in range(6):
+            st[_L1_D + i] = c[_L1_AM + 13 * i + 6] / substeps
+            st[_L1_G + i] = g[i] / substeps
         for q in range(72):
             st[_L1_W + q] = st[_L1_W + q] / substeps
     K = _taylor_degree(norm / substeps)
