@@ -62,7 +62,7 @@ from ..kernels.controllers import (
     l1_step_packed,
 )
 from . import paper_values as pv
-from ._validate import as_array, sigma_box_half_width
+from ._validate import as_array, fast_vector, sigma_box_half_width
 from .base import CompiledTick, Controller
 from .filter import L1ControlLaw
 from .predictor import L1Bounds, L1Estimates, L1Estimator, matched_estimates
@@ -357,7 +357,9 @@ class L1AdaptiveController(Controller):
         if not (est.attached_to(self._views) and law.attached_to(self._u_view)):
             self._bind_state()  # the parts were stepped or reset on their own
         if first:  # start(): xhat = x, the filter per u0, written into the bound state
-            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
+            x, r = fast_vector(x, 12, "x"), fast_vector(r, 6, "r")  # (a float64 vector as it is)
+            if not (np.isfinite(x).all() and np.isfinite(r).all()):
+                x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")  # raises the ShapeError
             u0 = self._initial_control(x, r)
             self._views["x_hat"][...] = x
             self._u_view[...] = u0

@@ -175,3 +175,27 @@ def test_compiled_step_rejects_bad_input_without_changing_state():
     ref.step(0.0, x0_table2(), R_STEP)
     ref._K = ref.k_hat + 1.0
     np.testing.assert_allclose(u, ref.step(DT, x0_table2(), R_STEP), rtol=1e-13)
+
+
+def test_fast_step_returns_fresh_arrays_and_takes_any_vector():
+    """The fast path of step() (after a checked first step) returns a new array
+    every period, and a read-only or strided state takes the checked path to the
+    same control as a contiguous copy (twin controllers, same inputs: equal bits)."""
+    a, b = MRACController(PAPER_M0, PAPER_C0, PAPER_G0), MRACController(PAPER_M0, PAPER_C0, PAPER_G0)
+    x = x0_table2()
+    us = [a.step(0.0, x, R_STEP)]
+    b.step(0.0, x.copy(), R_STEP.copy())
+    wide = np.zeros((12, 2))
+    for k in range(1, 6):
+        x = x + 1e-3 * k
+        ro = x.copy()
+        ro.flags.writeable = False
+        wide[:, 0] = x
+        given = (ro, R_STEP) if k % 2 else (wide[:, 0], R_STEP[::1])
+        us.append(a.step(k * DT, *given))
+        np.testing.assert_array_equal(us[-1], b.step(k * DT, x.copy(), R_STEP.copy()))
+    assert all(not np.shares_memory(u, v) for i, u in enumerate(us) for v in us[i + 1 :])
+    np.testing.assert_array_equal(a.k_hat, b.k_hat)
+    with pytest.raises(ShapeError):
+        a.step(6 * DT, x[:6], R_STEP)  # (the fast path's kernel refuses the size; nothing changed)
+    np.testing.assert_array_equal(a.x_m, b.x_m)
