@@ -358,8 +358,9 @@ class L1AdaptiveController(Controller):
             self._bind_state()  # the parts were stepped or reset on their own
         if first:  # start(): xhat = x, the filter per u0, written into the bound state
             x, r = fast_vector(x, 12, "x"), fast_vector(r, 6, "r")  # (a float64 vector as it is)
-            if not (np.isfinite(x).all() and np.isfinite(r).all()):
-                x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")  # raises the ShapeError
+            if not (x.flags.writeable and r.flags.writeable and np.isfinite(x).all() and np.isfinite(r).all()):
+                # (a checked copy, or the ShapeError; writable: the tick compiles once, for writable vectors)
+                x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
             u0 = self._initial_control(x, r)
             self._views["x_hat"][...] = x
             self._u_view[...] = u0
@@ -375,5 +376,16 @@ class L1AdaptiveController(Controller):
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
-        self._fast = True  # (bound and started: the next step may take the fast path)
+        self._open_fast_path(x, r, first)
         return u
+
+    def _open_fast_path(self, x: NDArray[np.float64], r: NDArray[np.float64], first: bool) -> None:
+        """Bound and started: the next :meth:`step` may take the fast path, once its
+        entry (``l1_step_packed``, compiled for the types of its first call only) is
+        compiled for writable float64 vectors: by a step on copies, at the second
+        checked step (a closed loop, which steps once from Python, never compiles it)."""
+        if not l1_step_packed.signatures:
+            if first:
+                return
+            l1_step_packed(np.array(x, dtype=float), np.array(r, dtype=float), self._buffer.copy(), np.empty(6))
+        self._fast = True
