@@ -58,10 +58,11 @@ from ..kernels.controllers import (
     L1_THETA,
     L1_U,
     L1_XHAT,
+    l1_step_kernel,
     l1_step_packed,
 )
 from . import paper_values as pv
-from ._validate import as_array, sigma_box_half_width
+from ._validate import as_array, fast_vector, sigma_box_half_width
 from .base import CompiledTick, Controller
 from .filter import L1ControlLaw
 from .predictor import L1Bounds, L1Estimates, L1Estimator, matched_estimates
@@ -304,7 +305,7 @@ class L1AdaptiveController(Controller):
             return np.zeros(6)
         r0 = x[:6] if self._u0 == "hold" else r
         omega, theta, sigma = self.estimator.current()
-        return self.law.steady_state(omega, theta @ x + sigma - self._k_g @ r0)
+        return self.law.equilibrium(omega, theta @ x + sigma - self._k_g @ r0)  # (x, r0 checked)
 
     def start(self, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         """Start the predictor at ``x`` and the filter per ``u0``."""
@@ -356,18 +357,35 @@ class L1AdaptiveController(Controller):
         if not (est.attached_to(self._views) and law.attached_to(self._u_view)):
             self._bind_state()  # the parts were stepped or reset on their own
         if first:  # start(): xhat = x, the filter per u0, written into the bound state
-            x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
+            x, r = fast_vector(x, 12, "x"), fast_vector(r, 6, "r")  # (a float64 vector as it is)
+            if not (x.flags.writeable and r.flags.writeable and np.isfinite(x).all() and np.isfinite(r).all()):
+                # (a checked copy, or the ShapeError; writable: the tick compiles once, for writable vectors)
+                x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
             u0 = self._initial_control(x, r)
             self._views["x_hat"][...] = x
             self._u_view[...] = u0
         u = np.empty(6)
-        try:  # (the kernel takes float64 contiguous vectors only and checks their sizes and values)
-            done = l1_step_packed(x, r, self._buffer, u)
+        # (the kernel takes float64 contiguous vectors only and checks their sizes and
+        # values; the closed loop's driver shares its compilation, the fast path of
+        # step() calls l1_step_packed)
+        try:
+            done = l1_step_kernel(x, r, self._state, self._const, u)
         except TypeError:  # another type, layout or a read-only array: a checked copy
             x, r = as_array(x, (12,), "x"), as_array(r, (6,), "r")
-            done = l1_step_packed(x, r, self._buffer, u)
+            done = l1_step_kernel(x, r, self._state, self._const, u)
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
-        self._fast = True  # (bound and started: the next step may take the fast path)
+        self._open_fast_path(x, r, first)
         return u
+
+    def _open_fast_path(self, x: NDArray[np.float64], r: NDArray[np.float64], first: bool) -> None:
+        """Bound and started: the next :meth:`step` may take the fast path, once its
+        entry (``l1_step_packed``, compiled for the types of its first call only) is
+        compiled for writable float64 vectors: by a step on copies, at the second
+        checked step (a closed loop, which steps once from Python, never compiles it)."""
+        if not l1_step_packed.signatures:
+            if first:
+                return
+            l1_step_packed(np.array(x, dtype=float), np.array(r, dtype=float), self._buffer.copy(), np.empty(6))
+        self._fast = True

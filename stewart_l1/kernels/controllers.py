@@ -37,7 +37,7 @@ import math
 
 from numba import types
 
-from ._jit import kernel
+from ._jit import kernel, variant
 
 
 def _offsets(*sizes: int) -> tuple[int, ...]:
@@ -173,7 +173,7 @@ def _taylor_degree(norm):
     return k
 
 
-@kernel(compile_once=True)
+@kernel(compile_once=True, error_model="numpy")
 def l1_step_kernel(x, r, st, c, u_out):
     """One L1 tick (see :meth:`.l1.L1AdaptiveController.step`): ``u_out = u_n``;
     then, with the current estimates, ``eta``, the filter step, the exact
@@ -183,7 +183,9 @@ def l1_step_kernel(x, r, st, c, u_out):
     (``compile_once``: other types raise ``TypeError``). (No fused multiply-adds:
     they would change the rounding of ``omega u + sigma`` and of the prediction
     error, which the adaptive laws amplify; the readable path is held equal to
-    1e-10 over closed-loop runs.)"""
+    1e-10 over closed-loop runs. ``error_model="numpy"``: no zero-division test
+    before each of its divisions, none of which can divide by zero: by ``j >= 1``,
+    ``substeps >= 1``, ``k + 1`` and ``z`` with ``|z| >= 1e-16``.)"""
     if x.shape[0] != 12 or r.shape[0] != 6 or not (_finite(x) and _finite(r)):
         return False
     dt = c[_L1_DT]
@@ -228,10 +230,14 @@ def l1_step_kernel(x, r, st, c, u_out):
         norm = max(norm, acc)
     g = _mv6(c, _L1_BDT + 36, 6, st, _L1_V, 1)
     substeps = max(1, int(math.ceil(norm / 0.5)))
-    for i in range(6):
-        st[_L1_D + i] = c[_L1_AM + 13 * i + 6] / substeps
-        st[_L1_G + i] = g[i] / substeps
-    if substeps > 1:
+    if substeps == 1:  # (the usual case: x / 1 is x, without twelve divisions)
+        for i in range(6):
+            st[_L1_D + i] = c[_L1_AM + 13 * i + 6]
+            st[_L1_G + i] = g[i]
+    else:
+        for i in range(6):
+            st[_L1_D + i] = c[_L1_AM + 13 * i + 6] / substeps
+            st[_L1_G + i] = g[i] / substeps
         for q in range(72):
             st[_L1_W + q] = st[_L1_W + q] / substeps
     K = _taylor_degree(norm / substeps)
@@ -265,12 +271,23 @@ def l1_step_kernel(x, r, st, c, u_out):
     return True
 
 
-@kernel(compile_once=True)
+#: :func:`l1_step_kernel` compiled again to be inlined into :func:`l1_step_packed`
+#: (one implementation; inlined, the call with its five array structures and the
+#: slices' reference counts fold away: 0.06 us of the Python step).
+_l1_step_inline = kernel(variant(l1_step_kernel.py_func, "_inline"), inline="always", error_model="numpy")
+
+
+@kernel(compile_once=True, nogil=False)
 def l1_step_packed(x, r, buf, u_out):
     """:func:`l1_step_kernel` on one buffer ``[state (L1_STATE) | constants
-    (L1_CONST)]``: the Python step's entry (numba's call from Python costs per
-    array argument; four instead of five)."""
-    return l1_step_kernel(x, r, buf[:L1_STATE], buf[L1_STATE : L1_STATE + L1_CONST], u_out)
+    (L1_CONST)]``: the entry of the Python step's fast path (numba's call from
+    Python costs per array argument; four instead of five). It keeps the GIL:
+    releasing and taking it back cost ~60 ns a call, 3 % of the step, for a call
+    of ~1 us in which no other thread could do anything. (Its own compilation of
+    the tick, ~4 s cold, is made only by a caller that steps from Python more
+    than once: the checked first step calls :func:`l1_step_kernel`, which the
+    closed loop's driver shares.)"""
+    return _l1_step_inline(x, r, buf[:L1_STATE], buf[L1_STATE : L1_STATE + L1_CONST], u_out)
 
 
 @kernel
@@ -326,3 +343,17 @@ def mrac_step_kernel(x, r, st, c, u_out):
     _projected_euler(st, MR_F, st, _MR_Y, c, _MR_GF, 12, dt, c, _MR_BF, 72)
     _projected_euler(st, MR_DELTA, st, _MR_S, c, _MR_GD, 1, dt, c, _MR_BD, 6)
     return True
+
+
+#: :func:`mrac_step_kernel` compiled again to be inlined into :func:`mrac_step_packed`.
+_mrac_step_inline = kernel(variant(mrac_step_kernel.py_func, "_inline"), inline="always")
+
+
+@kernel(compile_once=True, nogil=False)
+def mrac_step_packed(x, r, buf, u_out):
+    """:func:`mrac_step_kernel` on one buffer ``[state (MR_STATE) | constants
+    (MR_CONST)]`` (the Python step's entry, as :func:`l1_step_packed`, the GIL kept); False
+    (nothing changed) also when ``x`` or ``r`` is not of size 12 or 6."""
+    if x.shape[0] != 12 or r.shape[0] != 6:
+        return False
+    return _mrac_step_inline(x, r, buf[:MR_STATE], buf[MR_STATE : MR_STATE + MR_CONST], u_out)
