@@ -40,7 +40,9 @@ sample index -> :class:`~stewart_l1.robustness.result.RobustnessStudy`.
   started that are still alive are then terminated (killed if they do not
   end), so a Ctrl-C of the terminal's process group ends everything within
   5 s (the local workers never get it: they are spawned with SIGINT
-  blocked, see :func:`_threads_block_sigint`); :func:`run_study` with ``out=`` then leaves ``study.json`` with
+  blocked, and once the cluster closes its nannies start no worker, not even
+  to replace one that ended: :mod:`~stewart_l1.robustness.cluster`);
+  :func:`run_study` with ``out=`` then leaves ``study.json`` with
   ``"complete": false`` and the finished samples in ``table.partial.*``,
   never a file named like a complete table (:mod:`~stewart_l1.robustness.result`).
 * **Reuse**: the cluster (:func:`dask_cluster`) and the bounded submission
@@ -62,12 +64,10 @@ import logging
 import math
 import os
 import re
-import signal
 import socket
 import struct
 import sys
 import tempfile
-import threading
 import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -78,6 +78,7 @@ from urllib.parse import urlsplit
 
 from ..exceptions import SchedulerUnreachableError, StewartL1Error, StudyError
 from ..sim.progress import ProgressBar
+from .cluster import WorkerProcesses, threads_block_sigint
 from .result import RobustnessStudy, mark_running, save_partial
 from .runner import StudySpec, refused_samples, run_chunk
 from .tracker import start_resource_tracker
@@ -232,62 +233,6 @@ def _check_address(address: str, timeout: float) -> None:
             )
 
 
-@contextlib.contextmanager
-def _threads_block_sigint():
-    """SIGINT blocked in this thread while the local cluster starts its threads. A thread inherits
-    its creator's signal mask, and a process the mask of the thread that forks it, across ``exec``:
-    the cluster's event-loop thread (and every worker process it spawns) keeps SIGINT blocked, so a
-    Ctrl-C of the terminal's process group never reaches the workers (nor prints their tracebacks);
-    this process's main thread gets it, and ends them. A SIGINT while the cluster starts is held
-    pending, not lost: delivered when the block ends. (Ignoring SIGINT instead dropped a Ctrl-C
-    that came in that window: the study ran on.) The resource tracker is started first, here:
-    started later from the loop thread, it would unblock SIGINT there. A no-op outside the main
-    thread or without POSIX thread masks."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    start_resource_tracker()
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-class _Reaper:
-    """The child processes this process starts from now on, and their end."""
-
-    def __init__(self) -> None:
-        import psutil
-
-        self._me = psutil.Process()
-        self._before = {c.pid for c in self._me.children(recursive=True)}
-
-    def _new(self) -> list[Any]:
-        return [c for c in self._me.children(recursive=True) if c.pid not in self._before]
-
-    def reap(self, grace: float = 1.0) -> None:
-        """Terminate the children started since, still alive (kill those that do not end); three passes
-        at most, while one finds any (a worker still being spawned, left, reads a closed pipe at exit)."""
-        import psutil
-
-        for _ in range(3):
-            try:
-                new = self._new()
-            except psutil.Error:
-                return
-            if not new:
-                return
-            for child in new:
-                with contextlib.suppress(psutil.Error):
-                    child.terminate()
-            _, alive = psutil.wait_procs(new, timeout=grace)
-            for child in alive:
-                with contextlib.suppress(psutil.Error):
-                    child.kill()
-            psutil.wait_procs(alive, timeout=grace)
-
-
 @dataclass
 class _Connection:
     """A client, and the local cluster (with its scratch directory and the
@@ -297,7 +242,7 @@ class _Connection:
     workers: int
     cluster: Any = None
     scratch: tempfile.TemporaryDirectory | None = None
-    reaper: _Reaper | None = None
+    reaper: WorkerProcesses | None = None
 
     def close(self) -> None:
         """Close within about 2 x :data:`CLOSE_TIMEOUT` s, whatever the state
@@ -337,11 +282,11 @@ def _quiet_shutdown():
             lg.setLevel(level)
 
 
-def _end_local_cluster(cluster: Any, reaper: _Reaper | None) -> None:
-    """End the worker processes still alive and mark ``cluster`` closed (dask's
-    exit handler would otherwise try again and print a traceback)."""
+def _end_local_cluster(cluster: Any, reaper: WorkerProcesses | None) -> None:
+    """End the worker processes still alive, none started after (:mod:`.cluster`), and mark
+    ``cluster`` closed (dask's exit handler would otherwise try again and print a traceback)."""
     if reaper is not None:
-        reaper.reap()
+        reaper.end()
     if cluster is not None:
         from distributed.core import Status
 
@@ -406,11 +351,12 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: b
     # (the resource tracker is this process's for its whole life: started before the reaper looks, it is
     # not one of the cluster's processes that the reaper ends; ended, it dies noisily at exit)
     start_resource_tracker()
-    reaper, cluster = _Reaper(), None
+    reaper, cluster = WorkerProcesses(), None
     try:
-        with _threads_block_sigint():  # (a Ctrl-C of the terminal reaches this process, which ends the workers)
+        with threads_block_sigint():  # (a Ctrl-C of the terminal reaches this process, which ends the workers)
             cluster = LocalCluster(
                 n_workers=0,
+                worker_class=reaper.nanny_class(),  # (none starts a worker once the reaper began)
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
