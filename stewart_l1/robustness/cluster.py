@@ -22,6 +22,13 @@ quietly, within a few seconds:
   unlinked) and was left an orphan (measured: 1 run in 4 with a worker
   delayed so that the interrupt came while one nanny ran and the other
   started; in CI, 3 of 6 runs on two pytest workers).
+* **No garbage-collector hook** (:func:`without_gc_diagnosis`): dask's
+  scheduler, which runs in this process, hooks a diagnosis into the garbage
+  collector; a Ctrl-C whose ``KeyboardInterrupt`` was raised inside that hook
+  was swallowed by the interpreter (an exception in a gc callback is only
+  reported as ignored), so the interrupt was lost and the command ran on
+  (measured: 2 of 5 ``reproduce`` runs interrupted during a cold compile
+  still ran 30 s later).
 * **Reaper** (:meth:`WorkerProcesses.end`): with the gate closed, it ends the
   children this process started since the cluster was created (terminate,
   then kill), and looks again while a nanny's start is still in flight, until
@@ -39,7 +46,7 @@ from typing import Any
 
 from .tracker import start_resource_tracker
 
-__all__ = ["END_PATIENCE", "WorkerProcesses", "threads_block_sigint"]
+__all__ = ["END_PATIENCE", "WorkerProcesses", "threads_block_sigint", "without_gc_diagnosis"]
 
 #: Longest time [s] :meth:`WorkerProcesses.end` waits for the nannies' starts in flight to end.
 END_PATIENCE = 2.0
@@ -67,6 +74,15 @@ def threads_block_sigint():
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def without_gc_diagnosis() -> None:
+    """Remove dask's garbage-collector diagnosis (log lines on full collections) from this process,
+    where a local cluster's scheduler installed it (module docstring: an interrupt raised inside it
+    was lost). The workers keep theirs; a scheduler's close still finds its count consistent."""
+    from distributed.gc import disable_gc_diagnosis
+
+    disable_gc_diagnosis(force=True)
 
 
 class WorkerProcesses:

@@ -78,7 +78,7 @@ from urllib.parse import urlsplit
 
 from ..exceptions import SchedulerUnreachableError, StewartL1Error, StudyError
 from ..sim.progress import ProgressBar
-from .cluster import WorkerProcesses, threads_block_sigint
+from .cluster import WorkerProcesses, threads_block_sigint, without_gc_diagnosis
 from .result import RobustnessStudy, mark_running, save_partial
 from .runner import StudySpec, refused_samples, run_chunk
 from .tracker import start_resource_tracker
@@ -367,6 +367,7 @@ def _connect(workers: int | None, scheduler: str | None, timeout: float, wait: b
                 silence_logs=logging.CRITICAL,
                 local_directory=scratch.name,
             )
+            without_gc_diagnosis()  # (its scheduler's gc hook would swallow a Ctrl-C: .cluster)
         if wait:
             cluster.scale(n)
         client = _client_class()(cluster, set_as_default=False)  # (it waits for the workers the cluster has)

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 import time
 
 import psutil
 
-from stewart_l1.robustness.cluster import WorkerProcesses, threads_block_sigint
+from stewart_l1.robustness.cluster import WorkerProcesses, threads_block_sigint, without_gc_diagnosis
 from stewart_l1.robustness.tracker import start_resource_tracker
+
+
+def dask_gc_hooks() -> list:
+    return [cb for cb in gc.callbacks if getattr(cb, "__module__", "").startswith("distributed")]
 
 
 def test_a_nanny_starts_no_worker_once_the_reaper_began():
@@ -38,6 +43,11 @@ def test_a_nanny_starts_no_worker_once_the_reaper_began():
             worker_class=procs.nanny_class(),
         )
     try:
+        # (and this process keeps no gc callback of dask's scheduler: CPython reports an exception
+        # raised in one as ignored, so a Ctrl-C that landed there was lost and the command ran on)
+        assert dask_gc_hooks(), "dask's scheduler no longer hooks the gc: drop without_gc_diagnosis"
+        without_gc_diagnosis()
+        assert dask_gc_hooks() == []
         (nanny,) = cluster.workers.values()
         assert nanny.status == Status.running
         worker = nanny.process.pid
