@@ -19,16 +19,17 @@ quietly, within a few seconds:
   this process then exited under that child's start-up, which printed a
   traceback after the one-line interrupt message (``EOFError`` reading its
   preparation data, or ``FileNotFoundError`` rebuilding a semaphore already
-  unlinked) and was left an orphan (measured: 1 run in 4 with a worker
-  delayed so that the interrupt came while one nanny ran and the other
-  started; in CI, 3 of 6 runs on two pytest workers).
+  unlinked) and was left an orphan (measured, a worker delayed so that the
+  interrupt came while one nanny ran and the other started: a start after
+  the reaper's last look in 4 of 4 traced runs, a traceback in 2 of 24; in
+  CI, 3 of 6 runs on two pytest workers).
 * **No garbage-collector hook** (:func:`without_gc_diagnosis`): dask's
   scheduler, which runs in this process, hooks a diagnosis into the garbage
   collector; a Ctrl-C whose ``KeyboardInterrupt`` was raised inside that hook
   was swallowed by the interpreter (an exception in a gc callback is only
   reported as ignored), so the interrupt was lost and the command ran on
-  (measured: 2 of 5 ``reproduce`` runs interrupted during a cold compile
-  still ran 30 s later).
+  (measured: 3 of 10 ``reproduce`` runs interrupted during a cold compile
+  still ran 30 s later, each interrupt raised in that hook).
 * **Reaper** (:meth:`WorkerProcesses.end`): with the gate closed, it ends the
   children this process started since the cluster was created (terminate,
   then kill), and looks again while a nanny's start is still in flight, until
