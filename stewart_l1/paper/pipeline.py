@@ -152,6 +152,7 @@ def reproduce(
     quick: bool = False,
     progress: Callable[[str], None] | None = _stderr,
     benchmark: Benchmark | None = None,
+    meanwhile: Callable[[], None] | None = None,
 ) -> Reproduction:
     """Run every step (module docstring) and write the report into ``out_dir``.
 
@@ -160,6 +161,10 @@ def reproduce(
         quick: Short runs (``--quick``).
         progress: Receives one line per step and its time (default: stderr; ``None``: quiet).
         benchmark: The quick benchmark of step 6 (skipped when ``None``).
+        meanwhile: Called once, at the end of step 4, while the peak claim's
+            worker may still run and before its runs are waited for (the CLI
+            compiles the benchmark's kernels there on a cold kernel cache:
+            docs/performance.md); it writes nothing into the report.
     """
     out = ensure_dir(out_dir)
     say = progress or (lambda _msg: None)
@@ -184,7 +189,7 @@ def reproduce(
         runs = steps.run(
             "closed loop",
             "closed loop: step and sine scenarios, L1 and MRAC, nonlinear Pinocchio plant",
-            lambda: _closed_loop(rep, platform, quick, say, claim_runs),
+            lambda: _closed_loop(rep, platform, quick, say, claim_runs, meanwhile),
         )
         steps.run("playback", "meshcat playback HTML of the L1 step run", lambda: _playback(out, platform))
     bench = None if benchmark is None else steps.run("benchmark", "quick benchmark", lambda: _benchmark(rep, benchmark))
@@ -224,10 +229,15 @@ def _lambda_sweep(rep: Reproduction, quick: bool) -> Any:
 
 
 def _closed_loop(
-    rep: Reproduction, platform: Platform, quick: bool, say: Callable[[str], None], claim_runs: PeakClaimRuns
+    rep: Reproduction,
+    platform: Platform,
+    quick: bool,
+    say: Callable[[str], None],
+    claim_runs: PeakClaimRuns,
+    meanwhile: Callable[[], None] | None = None,
 ) -> dict[str, Any]:
-    """The scenario runs, the Gamma sweep, the peak claim over starts and plants (its runs already on
-    the cluster: collected last); fills the ledger."""
+    """The scenario runs, the Gamma sweep, ``meanwhile()``, the peak claim over starts and plants (its
+    runs already on the cluster: collected last); fills the ledger."""
     out = rep.out
     runs = _run_scenarios(platform, out, quick, say)
     rep.numbers["runs"] = runs
@@ -241,6 +251,11 @@ def _closed_loop(
         f"      peak claim: nominal plant from rest and moving, and {settings['n']} plants of the default "
         f"uncertainty (on {CLAIM_WORKERS} worker process since step 2)"
     )
+    if meanwhile is not None:  # (this process's work while the worker runs the claim: its slack on a first run)
+        t0, c0 = time.perf_counter(), time.process_time()
+        meanwhile()
+        rep.timings["meanwhile"] = time.perf_counter() - t0
+        rep.cpu_timings["meanwhile"] = time.process_time() - c0
     t0 = time.perf_counter()
     claim = claim_runs.result()
     rep.timings["peak claim (waited for)"] = time.perf_counter() - t0

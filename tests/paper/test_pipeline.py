@@ -84,3 +84,10 @@ def test_the_peak_row_flags_actuator_limits_that_acted():
     assert _limits_note({"actuator_limit_flags": {"mrac": [], "l1": []}}) == ""
     note = _limits_note({"actuator_limit_flags": {"l1": ["leg 2: force saturated 0.1 s (peak demand 1.2e+04 N)"]}})
     assert note.startswith(" ACTUATOR LIMITS acted") and "l1: leg 2: force saturated" in note
+
+
+def test_the_benchmark_is_compiled_while_the_claim_runs(reproduction):
+    """The CLI's ``meanwhile`` (the benchmark's kernels, on a first run) comes
+    before the wait for the peak claim's worker, not after it with the benchmark."""
+    timings = list(json.loads((reproduction / "reproduce.json").read_text())["timings_s"])
+    assert timings.index("meanwhile") < timings.index("peak claim (waited for)") < timings.index("benchmark")
