@@ -24,8 +24,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def compile_benchmark() -> None:
     """Compile the quick benchmark's kernels, untimed: every case of
-    :func:`~stewart_l1.bench.tiny_benchmark` built and called once; nothing
-    on a warm kernel cache (:data:`BENCHMARK_KERNELS` listed). The reproduction
+    :func:`~stewart_l1.bench.tiny_benchmark` timed per call built and called
+    once (its batched and closed-loop cases run kernels the reproduction has
+    compiled by then: the fidelity's batches, the scenario runs', the peak
+    claim's); nothing on a warm kernel cache (:data:`BENCHMARK_KERNELS` listed). The reproduction
     calls it while the peak claim's worker still runs (its ``meanwhile``): on a
     first run the main process has that time to spare and the worker's path is
     the longer (docs/performance.md, "A first reproduce"), where the benchmark
@@ -38,7 +40,7 @@ def compile_benchmark() -> None:
     from ..bench.cases import build_cases  # noqa: PLC0415 - a first run only
 
     cases, _ = build_cases(None, quick=True, tiny=True)  # (tiny_benchmark's: run_suite(quick=True, tiny=True))
-    for case in cases:
+    for case in (c for c in cases if c.per == "call"):
         try:
             case.fn()
         except Exception:  # noqa: BLE001, S112 - the benchmark meets it again and reports it

@@ -25,7 +25,8 @@ def test_nothing_on_a_warm_cache(monkeypatch):
 
 @pytest.mark.parametrize("enabled", [True, False], ids=["cold-cache", "no-cache"])
 def test_every_case_called_once_on_a_cold_or_no_cache(monkeypatch, enabled):
-    """A cold (or no) cache: every case of the tiny benchmark called once, a failing one left to the benchmark."""
+    """A cold (or no) cache: every case of the tiny benchmark timed per call called once (a failing
+    one left to the benchmark); not the batched and closed-loop ones (their kernels are compiled by then)."""
     calls: list[str] = []
     asked: list[tuple] = []
 
@@ -36,7 +37,14 @@ def test_every_case_called_once_on_a_cold_or_no_cache(monkeypatch, enabled):
 
     def build(params=None, quick=False, tiny=False):
         asked.append((params, quick, tiny))
-        return [Case(k, k, "floor", lambda k=k: call(k)) for k in ("a", "bad", "c")], []
+        batched = Case("batch", "batch", "virtual-work", lambda: call("batch"), "pose", 100.0)
+        loop = Case("loop", "loop", "closed loop", lambda: call("loop"), "simulated s")
+        return [
+            *(Case(k, k, "floor", lambda k=k: call(k)) for k in ("a", "bad")),
+            batched,
+            loop,
+            Case("c", "c", "x", lambda: call("c")),
+        ], []
 
     monkeypatch.setattr(jit, "cache_enabled", lambda: enabled)
     monkeypatch.setattr(jit, "cache_lists", lambda *names: False)
