@@ -45,7 +45,7 @@ import math
 import numpy as np
 
 from ..conventions import SIMULATION_EULER_COS_MIN
-from ._jit import kernel, variant
+from ._jit import kernel
 from .forward import forward_accel
 from .limits import above_base, leg_limit_flags, surely_well_conditioned
 from .linalg import cond1_6, cond1_det6_into, lu6_into, lu6_solve_into
@@ -75,9 +75,10 @@ __all__ = [
     "wrench_at",
 ]
 
-#: :func:`~.virtual_work.vw_dynamics` compiled to be inlined into the stages and
-#: the sample (one implementation; inlined, its call and argument views fold away).
-_vw_dynamics = kernel(variant(vw_dynamics.py_func, "_plant"), inline="always")
+# The stages and the sample call :func:`~.virtual_work.vw_dynamics` itself, not inlined: one
+# compilation serves both (and the scratch and SAMPLE records' fields give it the same types).
+# Inlined into each, it was compiled twice, 21 s of a first compiled-plant run's 38 s of CPU,
+# for no speed: the loop is as fast or faster with the call (docs/performance.md).
 
 # Status codes of advance() (a dynamics status is added to STAGE and SAMPLE).
 ADV_OK, ADV_CONTROL, ADV_LEG_FORCES, ADV_NONFINITE, ADV_EULER, ADV_STAGE, ADV_SAMPLE = 0, 1, 2, 3, 4, 10, 20
@@ -282,7 +283,7 @@ def _stage(t, pose, rates, tau, pc, w, a):
     cs = w.cs
     trig(pose, cs)
     twist_from_rates(cs, rates, w.twist)
-    status = _vw_dynamics(pose, w.twist, cs, pc, w.M, w.Cxd, w.G, w.J_p, w.lengths, w.R, w.rows)
+    status = vw_dynamics(pose, w.twist, cs, pc, w.M, w.Cxd, w.G, w.J_p, w.lengths, w.R, w.rows)
     if status != OK:
         return status
     for i in range(6):
@@ -316,7 +317,7 @@ def sample(pose, rates, consts, dyn, scratch):
     cs = w.cs
     trig(pose, cs)
     twist_from_rates(cs, rates, d.twist)
-    status = _vw_dynamics(pose, d.twist, cs, pc, d.M, d.Cxd, d.G, d.J_p, d.lengths, w.R, w.rows)
+    status = vw_dynamics(pose, d.twist, cs, pc, d.M, d.Cxd, d.G, d.J_p, d.lengths, w.R, w.rows)
     if status != OK:
         d.inside = False
         return status
