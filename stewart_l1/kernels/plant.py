@@ -303,9 +303,11 @@ def forward(pose, twist, tau, wrench, consts, scratch, out):
         if not (math.isfinite(tau[i]) and math.isfinite(wrench[i])):
             return NONFINITE
     w = scratch[0]
+    for i in range(6):  # (the twist in the record, as the stages pass it: vw_dynamics' compilation is theirs)
+        w.twist[i] = twist[i]
     trig(pose, w.cs)
     pc = consts[0]
-    return vw_forward(pose, twist, tau, wrench, w.cs, pc, w.M, w.Cxd, w.G, w.J_p, w.lengths, w.R, w.rows, w.L, out)
+    return vw_forward(pose, w.twist, tau, wrench, w.cs, pc, w.M, w.Cxd, w.G, w.J_p, w.lengths, w.R, w.rows, w.L, out)
 
 
 @kernel
