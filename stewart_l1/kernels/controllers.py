@@ -37,7 +37,7 @@ import math
 
 from numba import types
 
-from ._jit import kernel, variant
+from ._jit import kernel
 
 
 def _offsets(*sizes: int) -> tuple[int, ...]:
@@ -271,23 +271,17 @@ def l1_step_kernel(x, r, st, c, u_out):
     return True
 
 
-#: :func:`l1_step_kernel` compiled again to be inlined into :func:`l1_step_packed`
-#: (one implementation; inlined, the call with its five array structures and the
-#: slices' reference counts fold away: 0.06 us of the Python step).
-_l1_step_inline = kernel(variant(l1_step_kernel.py_func, "_inline"), inline="always", error_model="numpy")
-
-
 @kernel(compile_once=True, nogil=False)
 def l1_step_packed(x, r, buf, u_out):
     """:func:`l1_step_kernel` on one buffer ``[state (L1_STATE) | constants
     (L1_CONST)]``: the entry of the Python step's fast path (numba's call from
     Python costs per array argument; four instead of five). It keeps the GIL:
     releasing and taking it back cost ~60 ns a call, 3 % of the step, for a call
-    of ~1 us in which no other thread could do anything. (Its own compilation of
-    the tick, ~4 s cold, is made only by a caller that steps from Python more
-    than once: the checked first step calls :func:`l1_step_kernel`, which the
-    closed loop's driver shares.)"""
-    return _l1_step_inline(x, r, buf[:L1_STATE], buf[L1_STATE : L1_STATE + L1_CONST], u_out)
+    of ~1 us in which no other thread could do anything. It calls the tick the
+    closed loop's driver shares, not a copy inlined into it: inlined, the step
+    was 0.006 floor faster (0.300-0.301 against 0.306-0.309, best of 9, idle)
+    for about 6 s more of every first run's compilation (docs/performance.md)."""
+    return l1_step_kernel(x, r, buf[:L1_STATE], buf[L1_STATE : L1_STATE + L1_CONST], u_out)
 
 
 @kernel
@@ -345,10 +339,6 @@ def mrac_step_kernel(x, r, st, c, u_out):
     return True
 
 
-#: :func:`mrac_step_kernel` compiled again to be inlined into :func:`mrac_step_packed`.
-_mrac_step_inline = kernel(variant(mrac_step_kernel.py_func, "_inline"), inline="always")
-
-
 @kernel(compile_once=True, nogil=False)
 def mrac_step_packed(x, r, buf, u_out):
     """:func:`mrac_step_kernel` on one buffer ``[state (MR_STATE) | constants
@@ -356,4 +346,4 @@ def mrac_step_packed(x, r, buf, u_out):
     (nothing changed) also when ``x`` or ``r`` is not of size 12 or 6."""
     if x.shape[0] != 12 or r.shape[0] != 6:
         return False
-    return _mrac_step_inline(x, r, buf[:MR_STATE], buf[MR_STATE : MR_STATE + MR_CONST], u_out)
+    return mrac_step_kernel(x, r, buf[:MR_STATE], buf[MR_STATE : MR_STATE + MR_CONST], u_out)
