@@ -17,9 +17,9 @@ The rules:
 * only with the kernel cache enabled and private (``kernels._jit.CACHE_DIR``),
   and only when it is cold: no index of any of the job's kernels (a warm run
   spawns nothing; the check is a directory listing);
-* only when a core is free: at least two, and a 1-minute load average of at
-  most their number less one (on a busy machine the child would only share
-  the command's own share of the cores); ``STEWART_L1_COMPILE_AHEAD=on``
+* only when a core is free: at least two, and at most their number less one
+  busy over 0.1 s (``/proc/stat``, watched on a cold cache only; on a busy
+  machine the child would only share the command's own share of the cores); ``STEWART_L1_COMPILE_AHEAD=on``
   spawns it whatever the load, ``off`` (or ``0``, ``no``, ``false``) never;
   ``--no-compiled`` and ``--help`` never do;
 * a child writes nothing but the kernel cache (numba writes each index and
@@ -103,21 +103,48 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _enabled() -> bool:
-    """``STEWART_L1_COMPILE_AHEAD``: off; ``on`` (always); unset or ``auto``:
-    when a core is free (at least two cores, and a 1-minute load average of at
-    most one less than their number: on a busy machine a child only shares the
-    command's own share of the cores, and costs its imports on top)."""
-    value = os.environ.get(ENV, "auto").strip().lower()
-    if value in _OFF:
-        return False
-    if value in _ON:
-        return True
+#: How long :func:`_busy_cores` watches the machine [s] (a cold run only: after the cache check).
+BUSY_WINDOW = 0.1
+
+
+def _busy_cores(window: float = BUSY_WINDOW) -> float:
+    """How many cores every process keeps busy now: the non-idle share of
+    ``/proc/stat``'s CPU times over ``window`` s times the machine's cores
+    (not the 1-minute load average, which still counts a command that has just
+    ended, e.g. the ``pip install`` before a first run); the 1-minute load
+    average where there is no ``/proc/stat``, 0 where there is neither."""
+    import time  # noqa: PLC0415 - a cold run only
+
+    def sample() -> tuple[int, int]:
+        with open("/proc/stat", encoding="ascii") as f:
+            values = [int(v) for v in f.readline().split()[1:9]]  # user nice system idle iowait irq softirq steal
+        return sum(values), values[3] + values[4]
+
     try:
-        load = os.getloadavg()[0]
-    except (AttributeError, OSError):  # (no load average here: assume a free core)
-        load = 0.0
-    return _cores() >= 2 and load <= _cores() - 1
+        total0, idle0 = sample()
+        time.sleep(window)
+        total1, idle1 = sample()
+    except (OSError, ValueError, IndexError):
+        try:
+            return os.getloadavg()[0]
+        except (AttributeError, OSError):
+            return 0.0
+    total = total1 - total0
+    return 0.0 if total <= 0 else (os.cpu_count() or 1) * (1.0 - (idle1 - idle0) / total)
+
+
+def _mode() -> str:
+    """``STEWART_L1_COMPILE_AHEAD``: ``"off"``, ``"on"`` (always) or ``"auto"``
+    (unset: when a core is free, :func:`_core_free`)."""
+    value = os.environ.get(ENV, "auto").strip().lower()
+    return "off" if value in _OFF else "on" if value in _ON else "auto"
+
+
+def _core_free() -> bool:
+    """At least two cores, and at most one less than their number busy now
+    (:func:`_busy_cores`): on a busy machine a child only shares the command's
+    own share of the cores, and costs its imports on top."""
+    return _cores() >= 2 and _busy_cores() <= _cores() - 1
 
 
 def start(
@@ -132,14 +159,15 @@ def start(
     or ``None`` (nothing to do: off, no private cache, a warm cache, a failure to spawn).
     ``first``: the jobs (and their kernels) this process runs itself
     (:meth:`Background.compile_first`) when a child was spawned."""
-    if not jobs or not _enabled() or any(a in _NEVER for a in argv):
+    mode = _mode()
+    if not jobs or mode == "off" or any(a in _NEVER for a in argv):
         return None
     from ..kernels._jit import CACHE_DIR, before_preload, cache_enabled, cache_lists  # noqa: PLC0415 - numba
 
     if not cache_enabled() or CACHE_DIR is None:
         return None
     cold = [job for job, kernels in jobs.items() if not cache_lists(*kernels)]
-    if not cold:
+    if not cold or (mode == "auto" and not _core_free()):  # (a warm run does not watch the machine)
         return None
     env = {**os.environ, ENV: "off", "STEWART_L1_CACHE_DIR": str(CACHE_DIR.parent)}
     env["PYTHONDONTWRITEBYTECODE"] = "1"

@@ -121,9 +121,9 @@ def test_no_child_without_a_cache_or_when_switched_off(cold_cache, monkeypatch):
         monkeypatch.setenv(background.ENV, off)
         assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
     monkeypatch.setenv(background.ENV, "auto")  # (the default: a busy machine, or one core, has no core to spare)
-    monkeypatch.setattr(os, "getloadavg", lambda: (8.0, 8.0, 8.0))
+    monkeypatch.setattr(background, "_busy_cores", lambda: 8.0)
     assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
-    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    monkeypatch.setattr(background, "_busy_cores", lambda: 0.0)
     monkeypatch.setattr(background, "_cores", lambda: 1)
     assert background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV) is None
     monkeypatch.setenv(background.ENV, "on")
@@ -134,7 +134,7 @@ def test_by_default_a_child_when_a_core_is_free(cold_cache, monkeypatch):
     sleepers = _Sleepers()
     monkeypatch.setattr(subprocess, "Popen", sleepers)
     monkeypatch.setenv(background.ENV, "auto")
-    monkeypatch.setattr(os, "getloadavg", lambda: (0.5, 0.5, 0.5))
+    monkeypatch.setattr(background, "_busy_cores", lambda: 0.5)
     monkeypatch.setattr(background, "_cores", lambda: 2)
     started = background.start("simulate", simulate_cli.COMPILE_AHEAD, ARGV)
     try:
@@ -197,3 +197,32 @@ def test_the_child_ends_silently_on_sigint(tmp_path):
     out, err = proc.communicate(timeout=10)
     assert proc.returncode in (1, -signal.SIGINT), (proc.returncode, err)
     assert out == "" and err == ""
+
+
+def test_busy_cores_sees_a_busy_loop():
+    """The machine's busy cores now, from /proc/stat: a process spinning for the
+    window adds about one core (bounds: the window is 0.1 s of 100 Hz ticks, so
+    +-10 % per core, and the rest of the machine may be anything from 0 to the
+    other cores)."""
+    import multiprocessing
+
+    if not os.path.exists("/proc/stat"):
+        pytest.skip("no /proc/stat")
+    idle = background._busy_cores(0.3)
+    ctx = multiprocessing.get_context("fork")
+    stop = ctx.Event()
+    spinner = ctx.Process(target=_spin, args=(stop,))
+    spinner.start()
+    try:
+        busy = background._busy_cores(0.3)
+    finally:
+        stop.set()
+        spinner.join(5)
+    cores = os.cpu_count() or 1
+    assert 0.0 <= idle <= cores + 0.1 and 0.0 <= busy <= cores + 0.1
+    assert busy >= 0.8  # (the spinner alone)
+
+
+def _spin(stop):
+    while not stop.is_set():
+        pass
