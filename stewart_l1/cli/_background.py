@@ -108,17 +108,29 @@ BUSY_WINDOW = 0.1
 
 
 def _busy_cores(window: float = BUSY_WINDOW) -> float:
-    """How many cores every process keeps busy now: the non-idle share of
-    ``/proc/stat``'s CPU times over ``window`` s times the machine's cores
-    (not the 1-minute load average, which still counts a command that has just
-    ended, e.g. the ``pip install`` before a first run); the 1-minute load
-    average where there is no ``/proc/stat``, 0 where there is neither."""
+    """How many of this process's cores (its CPU affinity) every process keeps
+    busy now: the non-idle share of their ``/proc/stat`` CPU times over
+    ``window`` s (not the 1-minute load average, which still counts a command
+    that has just ended, e.g. the ``pip install`` before a first run); the
+    1-minute load average where there is no ``/proc/stat``, 0 where there is
+    neither."""
     import time  # noqa: PLC0415 - a cold run only
 
+    try:
+        mine = {f"cpu{i}" for i in os.sched_getaffinity(0)}
+    except (AttributeError, OSError):  # (not on Linux: every core's line)
+        mine = None
+
     def sample() -> tuple[int, int]:
+        total = idle = 0
         with open("/proc/stat", encoding="ascii") as f:
-            values = [int(v) for v in f.readline().split()[1:9]]  # user nice system idle iowait irq softirq steal
-        return sum(values), values[3] + values[4]
+            for line in f:
+                name, *fields = line.split()
+                if name == "cpu" or not name.startswith("cpu") or (mine is not None and name not in mine):
+                    continue
+                values = [int(v) for v in fields[:8]]  # user nice system idle iowait irq softirq steal
+                total, idle = total + sum(values), idle + values[3] + values[4]
+        return total, idle
 
     try:
         total0, idle0 = sample()
@@ -129,8 +141,8 @@ def _busy_cores(window: float = BUSY_WINDOW) -> float:
             return os.getloadavg()[0]
         except (AttributeError, OSError):
             return 0.0
-    total = total1 - total0
-    return 0.0 if total <= 0 else (os.cpu_count() or 1) * (1.0 - (idle1 - idle0) / total)
+    total, cores = total1 - total0, len(mine) if mine else (os.cpu_count() or 1)
+    return 0.0 if total <= 0 else cores * (1.0 - (idle1 - idle0) / total)
 
 
 def _mode() -> str:
