@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -46,7 +46,7 @@ from ..exceptions import ControllerError
 from ._validate import as_array, check_sample_time, positive
 from .reference_model import ReferenceModel
 
-__all__ = ["TICK_KINDS", "CompiledTick", "Controller", "check_compiled"]
+__all__ = ["TICK_KINDS", "CompiledTick", "Controller", "check_compiled", "fast_path_compiled"]
 
 #: The compiled controller ticks the closed loop's driver knows (name -> its
 #: index in :func:`stewart_l1.kernels.closed_loop.controller_tick`).
@@ -86,6 +86,22 @@ def check_compiled(compiled: object) -> bool:
     if not isinstance(compiled, bool | np.bool_):
         raise ControllerError(f"compiled must be True or False, got {compiled!r}")
     return bool(compiled)
+
+
+def fast_path_compiled(
+    entry: Any, x: NDArray[np.float64], r: NDArray[np.float64], buffer: NDArray[np.float64], first: bool
+) -> bool:
+    """Whether a controller's Python fast path may open after a checked step:
+    once its packed ``entry`` (a kernel compiled for the types of its first
+    call only) is compiled for writable float64 vectors, by a step on copies of
+    ``x`` (12), ``r`` (6) and the ``[state | constants]`` ``buffer`` at the
+    second checked step (``first``: the first one, after which it waits; a
+    closed loop, which steps once from Python, never compiles it)."""
+    if not entry.signatures:
+        if first:
+            return False
+        entry(np.array(x, dtype=float), np.array(r, dtype=float), buffer.copy(), np.empty(6))
+    return True
 
 
 class Controller(ABC):

@@ -78,7 +78,7 @@ from ..kernels.controllers import (
 )
 from . import paper_values as pv
 from ._validate import adaptation_gains, as_array, fast_vector, positive, sigma_box_half_width
-from .base import CompiledTick, Controller
+from .base import CompiledTick, Controller, fast_path_compiled
 from .l1 import DEFAULT_GAMMA
 from .predictor import matched_estimates
 from .projection import DEFAULT_EPS, Box, check_inside, projected_euler_step
@@ -410,16 +410,6 @@ class MRACController(Controller):
         if not done:
             as_array(x, (12,), "x")  # raises the ShapeError
             as_array(r, (6,), "r")
-        self._open_fast_path(x, r, first)
+        if fast_path_compiled(mrac_step_packed, x, r, self._buffer, first):
+            self._fast = True
         return u
-
-    def _open_fast_path(self, x: NDArray[np.float64], r: NDArray[np.float64], first: bool) -> None:
-        """Bound and started: the next :meth:`step` may take the fast path, once its
-        entry (``mrac_step_packed``, compiled for the types of its first call only) is
-        compiled for writable float64 vectors: by a step on copies, at the second
-        checked step (a closed loop, which steps once from Python, never compiles it)."""
-        if not mrac_step_packed.signatures:
-            if first:
-                return
-            mrac_step_packed(np.array(x, dtype=float), np.array(r, dtype=float), self._buffer.copy(), np.empty(6))
-        self._fast = True
